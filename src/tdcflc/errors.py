@@ -1,0 +1,50 @@
+"""One root exception for the whole toolkit, and the specific kinds users catch.
+
+Every message says what was wrong (the parameter, its value) and what would be valid.
+"""
+
+from __future__ import annotations
+
+
+class TdcflcError(Exception):
+    """Root of every error raised on purpose by tdcflc."""
+
+
+class ParameterError(TdcflcError, ValueError):
+    """A parameter is out of its valid range, of the wrong shape, or inconsistent."""
+
+
+class LookupNameError(TdcflcError, KeyError):
+    """A name (variable, set, joint, preset) is unknown; the message lists the valid ones."""
+
+    def __str__(self) -> str:  # KeyError quotes its message; keep it readable
+        return str(self.args[0]) if self.args else ""
+
+
+class FileFormatError(TdcflcError, ValueError):
+    """A file (``.fis``, trajectory ``.npz``) is malformed; the message names the line or key."""
+
+
+class SimulationError(TdcflcError, RuntimeError):
+    """A simulation diverged or could not run; carries when, which joint and why."""
+
+
+class RenderingUnavailableError(TdcflcError, RuntimeError):
+    """No headless OpenGL backend could start (EGL, OSMesa); the message says what to install."""
+
+
+def check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as float if it is finite and > 0 (>= 0 with ``allow_zero``)."""
+    v = float(value)
+    ok = v >= 0.0 if allow_zero else v > 0.0
+    if not (ok and v == v and v not in (float("inf"), float("-inf"))):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ParameterError(f"{name} must be finite and {bound}, got {value!r}")
+    return v
+
+
+def check_choice(name: str, value: str, valid: tuple[str, ...] | list[str]) -> str:
+    """Return ``value`` if it is one of ``valid``, else raise a LookupNameError listing them."""
+    if value not in valid:
+        raise LookupNameError(f"{name} {value!r} is unknown; valid: {', '.join(map(repr, valid))}")
+    return value

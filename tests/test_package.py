@@ -1,0 +1,38 @@
+"""The package imports, names its version, and its command line answers."""
+
+import subprocess
+import sys
+
+import tdcflc
+from tdcflc.cli import main
+from tdcflc.errors import LookupNameError, TdcflcError
+from tdcflc.robot.joints import JOINT_NAMES, joint_index
+
+
+def test_version_is_a_release_string():
+    parts = tdcflc.__version__.split(".")
+    assert len(parts) == 3 and all(p.isdigit() for p in parts)
+
+
+def test_joint_names_are_unique_and_sided():
+    assert len(JOINT_NAMES) == 24 == len(set(JOINT_NAMES))
+    lefts = [n for n in JOINT_NAMES if n.startswith("l_")]
+    rights = [n for n in JOINT_NAMES if n.startswith("r_")]
+    assert [n[2:] for n in lefts] == [n[2:] for n in rights]
+    assert joint_index("l_ankle_pitch") == 4
+
+
+def test_unknown_joint_lists_valid_names():
+    try:
+        joint_index("l_ankle")
+    except LookupNameError as exc:
+        assert "l_ankle_pitch" in str(exc) and isinstance(exc, TdcflcError)
+    else:
+        raise AssertionError("no error for an unknown joint")
+
+
+def test_cli_help_runs():
+    out = subprocess.run(
+        [sys.executable, "-m", "tdcflc.cli", "--help"], capture_output=True, text=True, check=True
+    )
+    assert "tdcflc" in out.stdout
