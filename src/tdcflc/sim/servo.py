@@ -1,0 +1,69 @@
+"""The stiff servo that holds the joints not under test (paper §3.3: "other joints" track).
+
+A joint-space PD with the reference acceleration fed through a constant inertia,
+``tau = J_ff qdd_ref + K_p (q_ref - q) + K_d (qd_ref - qd)``, the same torque interface as the
+controllers of :mod:`tdcflc.control` (``reset``, ``torque``, ``n``, ``s``, ``last_correction``).
+It is a PD, not computed torque: it needs no model, and the gains below hold the 2.8 kg robot with
+errors of order 10 mrad (``shared/reference/wholebody-tdc-probe.md`` §2, PD 20/0.5).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tdcflc.errors import ParameterError, check_positive
+
+
+@dataclass(frozen=True, kw_only=True)
+class ServoGains:
+    """Gains of the stiff PD servo, the same for every joint it holds."""
+
+    kp_nm_rad: float = 20.0
+    """Stiffness [N m/rad]."""
+    kd_nm_s_rad: float = 0.5
+    """Damping [N m s/rad]."""
+    inertia_ff_kg_m2: float = 0.0
+    """Constant inertia of the acceleration feedforward [kg m^2] (0: none)."""
+
+    def __post_init__(self) -> None:
+        check_positive("kp_nm_rad", self.kp_nm_rad, allow_zero=True)
+        check_positive("kd_nm_s_rad", self.kd_nm_s_rad, allow_zero=True)
+        check_positive("inertia_ff_kg_m2", self.inertia_ff_kg_m2, allow_zero=True)
+
+    def to_json(self) -> dict:
+        return {
+            "kp_nm_rad": self.kp_nm_rad,
+            "kd_nm_s_rad": self.kd_nm_s_rad,
+            "inertia_ff_kg_m2": self.inertia_ff_kg_m2,
+        }
+
+
+class PDServo:
+    """PD servo on ``n`` joints with the controller interface."""
+
+    def __init__(self, n: int, gains: ServoGains = ServoGains(), *, torque_limit=None) -> None:
+        if int(n) < 1:
+            raise ParameterError(f"n must be >= 1 joint, got {n!r}")
+        self.n = int(n)
+        self.gains = gains
+        self.s = np.zeros(self.n)
+        self.last_correction = np.zeros(self.n)
+        self._tau = np.zeros(self.n)
+        self._limit = None if torque_limit is None else float(torque_limit)
+
+    def reset(self, q, qd, tau=None) -> None:
+        self._tau[:] = 0.0
+
+    def torque(self, q, qd, q_ref, qd_ref, qdd_ref, tau_applied=None):
+        g = self.gains
+        tau = self._tau
+        np.subtract(q_ref, q, out=tau)
+        tau *= g.kp_nm_rad
+        tau += g.kd_nm_s_rad * (qd_ref - qd)
+        if g.inertia_ff_kg_m2:
+            tau += g.inertia_ff_kg_m2 * qdd_ref
+        if self._limit is not None:
+            np.clip(tau, -self._limit, self._limit, out=tau)
+        return tau
