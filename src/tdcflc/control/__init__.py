@@ -1,1 +1,46 @@
-"""tdcflc.control"""
+"""tdcflc.control: joint controllers (PD, computed torque, TDC and its corrections) and the
+TDC stability check.
+
+    from tdcflc.control import make_controller
+    ctrl = make_controller("tdc-flc", n=24, mbar=mbar, dt=1e-3)
+    ctrl.reset(q0, qd0)
+    tau = ctrl.torque(q, qd, q_ref, qd_ref, qdd_ref, tau_applied)   # once per sample
+
+See docs/control.md.
+"""
+
+from tdcflc.control.base import Controller
+from tdcflc.control.computed_torque import ComputedTorque
+from tdcflc.control.corrections import (
+    Correction,
+    FuzzyCorrection,
+    LinearCorrection,
+    TerminalSlidingCorrection,
+)
+from tdcflc.control.pd import PD
+from tdcflc.control.registry import (
+    CONTROLLER_NAMES,
+    DEFAULT_DESIGN,
+    DEFAULT_RULES,
+    CorrectionDesign,
+    make_controller,
+    make_correction,
+)
+from tdcflc.control.tdc import TDC
+
+__all__ = [
+    "CONTROLLER_NAMES",
+    "DEFAULT_DESIGN",
+    "DEFAULT_RULES",
+    "PD",
+    "TDC",
+    "ComputedTorque",
+    "Controller",
+    "Correction",
+    "CorrectionDesign",
+    "FuzzyCorrection",
+    "LinearCorrection",
+    "TerminalSlidingCorrection",
+    "make_controller",
+    "make_correction",
+]

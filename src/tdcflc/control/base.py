@@ -1,0 +1,137 @@
+"""The controller protocol shared by every joint controller, and the validation helpers.
+
+Every controller works on ``n`` joints at once (1-D float64 arrays of length ``n``):
+
+1. construct it with validated parameters (scalars are broadcast to all joints, or give
+   per-joint arrays of length ``n``);
+2. ``reset(q, qd, tau=None)`` sets its internal state (``tau`` is the torque applied before the
+   start, default 0);
+3. once per sample period call
+   ``tau = ctrl.torque(q, qd, q_ref, qd_ref, qdd_ref, tau_applied=None)``.
+
+Units: q [rad], qd [rad/s], qdd [rad/s^2], tau [N m]. ``torque`` returns an internal buffer that
+the next call overwrites: copy it if you keep it.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from tdcflc.errors import ParameterError
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What the simulation needs from a joint controller."""
+
+    n: int
+
+    @property
+    def s(self) -> np.ndarray:
+        """Integral sliding surface s [rad/s] per joint (zeros for controllers without one)."""
+        ...
+
+    def reset(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray | None = None) -> None:
+        """Set the internal state to joint positions ``q``, velocities ``qd``, torque ``tau``."""
+        ...
+
+    def torque(
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        q_ref: np.ndarray,
+        qd_ref: np.ndarray,
+        qdd_ref: np.ndarray,
+        tau_applied: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Joint torques [N m] for this sample period (an internal buffer)."""
+        ...
+
+
+def check_count(n: int) -> int:
+    """Return the joint count ``n`` as int if it is an integer >= 1."""
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or int(n) < 1:
+        raise ParameterError(f"n (number of joints) must be an integer >= 1, got {n!r}")
+    return int(n)
+
+
+def joint_array(
+    name: str,
+    value: float | np.ndarray,
+    n: int,
+    *,
+    allow_zero: bool = False,
+    allow_negative: bool = False,
+) -> np.ndarray:
+    """Broadcast a scalar or per-joint value to a new read-only float64 array of shape (n,).
+
+    Raises ParameterError when the shape is neither () nor (n,), when a value is not finite, or
+    when it is <= 0 (< 0 with ``allow_zero``; any sign with ``allow_negative``).
+    """
+    try:
+        a = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(
+            f"{name} must be a number or an array of {n} numbers, got {value!r}"
+        ) from exc
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    elif a.shape != (n,):
+        raise ParameterError(
+            f"{name} must be a scalar or have shape ({n},) (one value per joint), "
+            f"got shape {a.shape}"
+        )
+    if not np.all(np.isfinite(a)):
+        raise ParameterError(f"{name} must be finite, got {a.tolist()}")
+    if not allow_negative:
+        bad = a < 0.0 if allow_zero else a <= 0.0
+        if np.any(bad):
+            bound = ">= 0" if allow_zero else "> 0"
+            raise ParameterError(f"{name} must be {bound} for every joint, got {a.tolist()}")
+    a.setflags(write=False)
+    return a
+
+
+def limit_array(torque_limit: float | np.ndarray | None, n: int) -> np.ndarray:
+    """Torque limit [N m] per joint as an array; ``None`` (no limit) gives +inf."""
+    if torque_limit is None:
+        a = np.full(n, np.inf)
+        a.setflags(write=False)
+        return a
+    return joint_array("torque_limit", torque_limit, n)
+
+
+def state_array(name: str, value: np.ndarray | float | None, n: int, *, default: float = 0.0):
+    """A (n,) float64 copy of a state vector for ``reset`` (scalar broadcast, None = default)."""
+    if value is None:
+        return np.full(n, default)
+    a = np.array(value, dtype=np.float64)
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    if a.shape != (n,):
+        raise ParameterError(f"{name} must have shape ({n},), got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ParameterError(f"{name} must be finite, got {a.tolist()}")
+    return a
+
+
+def check_dt(dt: float) -> float:
+    """Sample period dt [s] as float, > 0 and finite."""
+    try:
+        v = float(dt)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"dt (sample period, s) must be a number > 0, got {dt!r}") from exc
+    if not (v > 0.0 and np.isfinite(v)):
+        raise ParameterError(f"dt (sample period, s) must be finite and > 0, got {dt!r}")
+    return v
+
+
+def shape_error(n: int, arrays: tuple[np.ndarray, ...], names: tuple[str, ...]) -> ParameterError:
+    """The error for a call whose arrays are not 1-D of length n (built only when it happens)."""
+    for a, name in zip(arrays, names, strict=True):
+        shape = np.shape(a)
+        if shape != (n,):
+            return ParameterError(f"{name} must be a 1-D array of length {n}, got shape {shape}")
+    return ParameterError(f"arrays must be 1-D float64 of length {n}")

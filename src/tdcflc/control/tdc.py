@@ -1,0 +1,189 @@
+"""Time-delay control (TDC, eq. 9) with an optional correction on the ISS s (eq. 14, 17).
+
+Discrete form (SPEC section 1), per joint, sample period L = dt, e = q_d - q:
+
+    N_k   = tau_{k-1} - Mbar qdd_{k-1}                                   eqs. (7)-(8)
+    s_k   = ed_k - ed_0 + sum_{j<=k} (Kd ed_j + Kp e_j) L                  eq. (14)
+    tau_k = N_k + Mbar (qdd_d,k + Kd ed_k + Kp e_k + c(s_k, s_k - s_{k-1}))  eqs. (9), (17)
+
+tau_{k-1} is the torque actually applied during the last period: ``tau_applied`` when the caller
+gives it (MuJoCo's ``actuator_force``), else this controller's own previous output clipped to
+``torque_limit``. With saturation, using the commanded value turns the loop into a relay (SPEC).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+
+from tdcflc.control import _kernels as K
+from tdcflc.control.base import (
+    check_dt,
+    joint_array,
+    limit_array,
+    shape_error,
+    state_array,
+)
+from tdcflc.control.corrections import Correction
+from tdcflc.control.pd import _infer_n
+from tdcflc.errors import ParameterError
+
+AccelEstimate = Literal["velocity", "position"]
+ACCEL_ESTIMATES: tuple[str, ...] = ("velocity", "position")
+
+
+class TDC:
+    """Time-delay control, optionally with a TDE-error correction (TDC-FLC, -IVF, -TSM).
+
+    Args:
+        mbar: M-bar [kg m^2], the constant diagonal inertia estimate, scalar or per joint, > 0.
+            Scalar-joint stability needs 0 < Mbar < 2 M; for a coupled robot check
+            rho(I - M^-1 Mbar) < 1 with :mod:`tdcflc.control.stability`.
+        kp: K_P [1/s^2], scalar or per joint, > 0 (paper: 100).
+        kd: K_D [1/s], scalar or per joint, >= 0 (paper: 20).
+        dt: Sample period L [s], > 0 (paper: 1 ms).
+        correction: None (plain TDC) or a correction of :mod:`tdcflc.control.corrections`;
+            it is bound to this controller (one correction object per controller).
+        accel: "velocity": qdd_{k-1} = (qd_k - qd_{k-1}) / L, the mean acceleration that
+            tau_{k-1} produced (default). "position": (q_k - 2 q_{k-1} + q_{k-2}) / L^2, for
+            encoder-only robots; it is the mean of the last two periods, half a sample late.
+        accel_filter_hz: Cut-off [Hz] of a first-order low-pass on the acceleration estimate,
+            None = no filter. A filter adds lag to the TDE and shrinks the stable Mbar range.
+        torque_limit: Symmetric limit [N m], scalar or per joint, None = no limit. The output
+            is clipped to it.
+        leak_hz: Leak of s [Hz], >= 0 (default 0 = the paper's pure integral): each sample
+            s loses the fraction 1 - exp(-2 pi leak_hz L). Against wind-up in closed chains
+            (double support); it also lets slow disturbances through partly.
+
+    ``torque`` returns an internal buffer overwritten by the next call. Attributes ``s`` (ISS
+    [rad/s]) and ``last_correction`` (Mbar c, the torque the correction added [N m]) are views
+    that update in place.
+    """
+
+    def __init__(
+        self,
+        mbar,
+        kp,
+        kd,
+        dt: float,
+        correction: Correction | None = None,
+        accel: AccelEstimate = "velocity",
+        accel_filter_hz: float | None = None,
+        torque_limit=None,
+        *,
+        leak_hz: float = 0.0,
+        n: int | None = None,
+    ) -> None:
+        n = _infer_n(n, mbar, kp, kd, torque_limit)
+        self.n = n
+        self.dt = check_dt(dt)
+        self.mbar = joint_array("mbar", mbar, n)
+        self.kp = joint_array("kp", kp, n)
+        self.kd = joint_array("kd", kd, n, allow_zero=True)
+        if accel not in ACCEL_ESTIMATES:
+            raise ParameterError(f"accel must be one of {ACCEL_ESTIMATES}, got {accel!r}")
+        self.accel = accel
+        beta = 1.0
+        if accel_filter_hz is not None:
+            f = float(accel_filter_hz)
+            if not (f > 0.0 and math.isfinite(f)):
+                raise ParameterError(
+                    f"accel_filter_hz must be None or finite and > 0 [Hz], got {accel_filter_hz!r}"
+                )
+            beta = 1.0 - math.exp(-2.0 * math.pi * f * self.dt)
+        self.accel_filter_hz = accel_filter_hz
+        leak = float(leak_hz)
+        if not (leak >= 0.0 and math.isfinite(leak)):
+            raise ParameterError(f"leak_hz must be finite and >= 0 [Hz], got {leak_hz!r}")
+        self.leak_hz = leak
+        self.torque_limit = torque_limit
+        self.correction = correction
+        if correction is not None:
+            if not (hasattr(correction, "bind") and hasattr(correction, "compute")):
+                raise ParameterError(
+                    "correction must be None or provide bind(n, dt) and compute(s, ds, out), "
+                    f"got {type(correction).__name__}"
+                )
+            correction.bind(n, self.dt)
+        self._par = np.zeros((K.PAR_ROWS, n))
+        self._par[K.PAR_KP] = self.kp
+        self._par[K.PAR_KD] = self.kd
+        self._par[K.PAR_MBAR] = self.mbar
+        self._par[K.PAR_LIM] = limit_array(torque_limit, n)
+        self._cfg = np.zeros(K.CFG_ROWS)
+        self._cfg[K.CFG_DT] = self.dt
+        self._cfg[K.CFG_BETA] = beta
+        self._cfg[K.CFG_LEAK] = 1.0 - math.exp(-2.0 * math.pi * leak * self.dt)
+        self._cfg[K.CFG_MODE] = 1.0 if accel == "position" else 0.0
+        self._st = np.zeros((K.ST_ROWS, n))
+        st = self._st
+        self._tau_own = st[K.ST_TAU_OWN]
+        self._s_row = st[K.ST_S]
+        self._ds_row = st[K.ST_DS]
+        self._corr_row = st[K.ST_CORR]
+        self._corr_tau_row = st[K.ST_CORR_TAU]
+        self._out = np.zeros(n)
+        self.reset(np.zeros(n), np.zeros(n))
+
+    @property
+    def s(self) -> np.ndarray:
+        """The integral sliding surface s_k [rad/s] (eq. 14), a live view."""
+        return self._s_row
+
+    @property
+    def last_correction(self) -> np.ndarray:
+        """Torque the correction added at the last sample, Mbar c [N m], a live view."""
+        return self._corr_tau_row
+
+    def reset(self, q, qd, tau=None) -> None:
+        """Start from positions q [rad], velocities qd [rad/s] and applied torque tau [N m].
+
+        The acceleration history is set as if the joint had moved at constant velocity qd, and
+        s restarts at 0 on the next ``torque`` call (ed_0 is taken there).
+        """
+        q = state_array("q", q, self.n)
+        qd = state_array("qd", qd, self.n)
+        tau = state_array("tau", tau, self.n)
+        st = self._st
+        st[:] = 0.0
+        st[K.ST_QD_PREV] = qd
+        st[K.ST_Q_PREV] = q - self.dt * qd
+        st[K.ST_Q_PREV2] = q - 2.0 * self.dt * qd
+        st[K.ST_TAU_OWN] = np.clip(tau, -self._par[K.PAR_LIM], self._par[K.PAR_LIM])
+        self._cfg[K.CFG_FIRST] = 1.0
+
+    def reset_s(self, mask=None) -> None:
+        """Set s to zero for the joints in ``mask`` (bool (n,); None = all), e.g. at a contact
+        change, so that a closed chain cannot wind the integral up. The next sample continues
+        the integral from there."""
+        st = self._st
+        idx = slice(None) if mask is None else np.asarray(mask, dtype=bool)
+        if mask is not None and idx.shape != (self.n,):
+            raise ParameterError(f"mask must be a bool array of shape ({self.n},), got {idx.shape}")
+        st[K.ST_Z, idx] = -st[K.ST_ED, idx]
+        st[K.ST_S, idx] = 0.0
+        st[K.ST_DS, idx] = 0.0
+
+    def torque(self, q, qd, q_ref, qd_ref, qdd_ref, tau_applied=None) -> np.ndarray:
+        """tau_k [N m] for this sample (eq. 9 or 17); 1-D float64 arrays of length n."""
+        tp = self._tau_own if tau_applied is None else tau_applied
+        if not K.tdc_pre(q, qd, q_ref, qd_ref, qdd_ref, tp, self._par, self._cfg, self._st):
+            raise shape_error(
+                self.n,
+                (q, qd, q_ref, qd_ref, qdd_ref, tp),
+                ("q", "qd", "q_ref", "qd_ref", "qdd_ref", "tau_applied"),
+            )
+        if self.correction is not None:
+            self.correction.compute(self._s_row, self._ds_row, self._corr_row)
+        K.tdc_post(self._par, self._st, self._out)
+        return self._out
+
+    def __repr__(self) -> str:
+        return (
+            f"TDC(n={self.n}, mbar={self.mbar.tolist()}, kp={self.kp.tolist()}, "
+            f"kd={self.kd.tolist()}, dt={self.dt}, correction={self.correction!r}, "
+            f"accel={self.accel!r}, accel_filter_hz={self.accel_filter_hz!r}, "
+            f"torque_limit={self.torque_limit!r}, leak_hz={self.leak_hz})"
+        )
