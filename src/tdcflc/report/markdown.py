@@ -1,0 +1,548 @@
+"""The run report ``report.md``, built from a ``results.json`` dict (schema ``tdcflc.results/1``).
+
+:func:`render_report` returns the Markdown text; :func:`write_report` writes it atomically.
+Partial results are fine: an experiment, setting, controller or metric that is missing is
+listed as not run, never silently dropped. Numbers are quoted as mean +- std over the seeds.
+The schema is documented in ``docs/report.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from tdcflc.errors import FileFormatError, ParameterError
+from tdcflc.report.rundir import atomic_open
+
+SCHEMA = "tdcflc.results/1"
+
+EXPERIMENTS = ("paper-ankle", "whole-body")
+"""The experiments a full run has, in report order (others found in the results follow)."""
+
+CONTROLLERS = ("pd", "tdc", "tdc-ivf", "tdc-tsm", "tdc-flc", "tdc-flc-paper")
+"""The controllers compared, in report order."""
+
+KEY_JOINTS: dict[str, tuple[str, ...]] = {
+    "paper-ankle": ("l_ankle_pitch",),
+    "whole-body": (
+        "l_hip_roll",
+        "r_hip_roll",
+        "l_hip_pitch",
+        "r_hip_pitch",
+        "l_knee_pitch",
+        "r_knee_pitch",
+        "l_ankle_pitch",
+        "r_ankle_pitch",
+        "l_ankle_roll",
+        "r_ankle_roll",
+    ),
+}
+"""Joints shown in each experiment's main table (all joints go in a collapsed table)."""
+
+PAPER = {"tdc_rms": 1.4036, "tdc_flc_rms": 0.4531, "ratio": 0.4531 / 1.4036}
+"""The paper's left-ankle RMS errors (no unit given) and their ratio (0.3228)."""
+
+TARGET_RATIO = 0.323
+"""The TDC-FLC / TDC RMS ratio to reach (the paper's, rounded)."""
+
+MAX_TV_RATIO = 1.2
+"""At most 20 % more torque total variation under TDC-FLC than under TDC."""
+
+FIGURE_CAPTIONS: dict[str, str] = {
+    "fig2_membership": "Fig. 2: membership functions of err, Δerr and output",
+    "fig3_surface": "Fig. 3: control surface of the FIS with all 21 rules",
+    "fig6_disturbance": "Fig. 6: disturbance on the left ankle pitch over one step",
+    "fig7_response_tdc": "Fig. 7: reference and response of the left ankle pitch under TDC",
+    "fig8_response_tdc_flc": "Fig. 8: reference and response of the left ankle pitch under TDC-FLC",
+    "fig9_torque": "Fig. 9: input torque of the left ankle pitch",
+    "fig10_filmstrip": "Fig. 10: successive 3D views of the tango walk",
+    "zmp_cop": "Planned ZMP against the simulated centre of pressure",
+    "pso_convergence": "PSO convergence (best cost per iteration)",
+    "double_support_torques": "Leg torques in double support, left against right",
+    "joint_errors": "RMS position error per joint and controller",
+    "video": "Video of the whole-body walk",
+}
+"""Captions of the figure keys the pipeline writes, in report order."""
+
+MAX_FAILURES_LISTED = 8
+_RAD2DEG = 180.0 / math.pi
+_DASH = "—"
+
+
+# -- small formatting helpers ------------------------------------------------------------------
+def _num(x: Any, digits: int = 4) -> str:
+    if x is None:
+        return _DASH
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        return _DASH
+    return f"{v:.{digits}g}" if math.isfinite(v) else _DASH
+
+
+def _stat(s: Any, scale: float = 1.0, digits: int = 4) -> str:
+    """``mean ± std`` of a ``{"mean": .., "std": ..}`` dict, times ``scale``; a dash if missing."""
+    if not isinstance(s, Mapping) or s.get("mean") is None:
+        return _DASH
+    mean = float(s["mean"]) * scale
+    std = s.get("std")
+    if std is None:
+        return _num(mean, digits)
+    return f"{_num(mean, digits)} ± {_num(float(std) * scale, 2)}"
+
+
+def _mean(s: Any) -> float | None:
+    if isinstance(s, Mapping) and s.get("mean") is not None:
+        v = float(s["mean"])
+        return v if math.isfinite(v) else None
+    return None
+
+
+def _code(name: Any) -> str:
+    return f"`{name}`"
+
+
+def _cell(text: Any) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in rows]
+    return [*lines, ""]
+
+
+def _ordered(keys: Sequence[str] | Mapping[str, Any], preferred: Sequence[str]) -> list[str]:
+    present = list(keys)
+    return [k for k in preferred if k in present] + [k for k in present if k not in preferred]
+
+
+def _mapping(obj: Any, where: str) -> Mapping[str, Any]:
+    if obj is None:
+        return {}
+    if not isinstance(obj, Mapping):
+        raise FileFormatError(f"results key {where!r} must be an object, got {type(obj).__name__}")
+    return obj
+
+
+# -- sections ------------------------------------------------------------------------------------
+def _header(results: Mapping[str, Any]) -> list[str]:
+    wall = results.get("wall_time_s")
+    wall_txt = _DASH if wall is None else f"{float(wall):.1f} s ({float(wall) / 60:.1f} min)"
+    rtfs = []
+    for exp_name, exp in _mapping(results.get("experiments"), "experiments").items():
+        for set_name, st in _mapping(exp.get("settings"), f"{exp_name}.settings").items():
+            for ctrl, c in _mapping(st.get("controllers"), f"{exp_name}.{set_name}").items():
+                r = c.get("real_time_factor") if isinstance(c, Mapping) else None
+                if r is not None and math.isfinite(float(r)):
+                    rtfs.append((float(r), f"{exp_name} / {set_name} / {ctrl}"))
+    if rtfs:
+        lo, hi = min(rtfs), max(rtfs)
+        rtf_txt = f"{lo[0]:.3g}x ({lo[1]}) to {hi[0]:.3g}x ({hi[1]}); per controller below"
+    else:
+        rtf_txt = "not measured"
+    rows = [
+        ("command", f"`{results.get('command', _DASH)}`"),
+        ("tdcflc version", results.get("tdcflc_version", _DASH)),
+        ("created (UTC)", results.get("created_utc", _DASH)),
+        (
+            "quick mode",
+            {True: "yes (fewer seeds, shorter walks)", False: "no"}.get(
+                results.get("quick"), _DASH
+            ),
+        ),
+        ("wall time", wall_txt),
+        ("real-time factor (simulated s / wall s, median over runs)", rtf_txt),
+        ("results schema", results.get("schema", f"{_DASH} (missing; {SCHEMA} assumed)")),
+    ]
+    return ["## How this was produced", "", *_table(["", ""], rows)]
+
+
+def _paper_comparison(results: Mapping[str, Any]) -> list[str]:
+    out = ["## The paper's numbers beside ours", ""]
+    pc = _mapping(results.get("paper_comparison"), "paper_comparison")
+    paper = {**PAPER, **_mapping(pc.get("paper"), "paper_comparison.paper")}
+    ours = _mapping(pc.get("ours"), "paper_comparison.ours")
+    if not ours:
+        out += [
+            "Not available: the `paper-ankle` experiment was not run (or produced no complete "
+            "runs), so there is nothing to compare.",
+            "",
+            f"The paper: RMS error of the left ankle pitch {paper['tdc_rms']} (TDC) → "
+            f"{paper['tdc_flc_rms']} (TDC-FLC), ratio {_num(paper['ratio'], 3)}.",
+            "",
+        ]
+        return out
+    where = (
+        f"Experiment `{ours.get('experiment', 'paper-ankle')}`, setting "
+        f"`{ours.get('setting', _DASH)}`, joint `{ours.get('joint', 'l_ankle_pitch')}`; "
+        "ours are mean ± std over the seeds. The paper gives no unit, so compare the ratios."
+    )
+    rows = [
+        (
+            "TDC RMS error",
+            paper["tdc_rms"],
+            _stat(ours.get("tdc_rms_rad")),
+            _stat(ours.get("tdc_rms_rad"), _RAD2DEG),
+        ),
+        (
+            "TDC-FLC RMS error",
+            paper["tdc_flc_rms"],
+            _stat(ours.get("tdc_flc_rms_rad")),
+            _stat(ours.get("tdc_flc_rms_rad"), _RAD2DEG),
+        ),
+        (
+            "ratio TDC-FLC / TDC (RMS error)",
+            _num(paper["ratio"], 4),
+            _num(ours.get("ratio")),
+            _num(ours.get("ratio")),
+        ),
+        (
+            "ratio TDC-FLC / TDC (torque total variation)",
+            "not given",
+            _num(ours.get("tv_ratio")),
+            _num(ours.get("tv_ratio")),
+        ),
+        (
+            "TDC-IVF RMS error",
+            "not in the paper",
+            _stat(ours.get("ivf_rms_rad")),
+            _stat(ours.get("ivf_rms_rad"), _RAD2DEG),
+        ),
+        (
+            "TDC-TSM RMS error",
+            "not in the paper",
+            _stat(ours.get("tsm_rms_rad")),
+            _stat(ours.get("tsm_rms_rad"), _RAD2DEG),
+        ),
+    ]
+    out += [where, "", *_table(["quantity", "paper (no unit)", "ours [rad]", "ours [deg]"], rows)]
+    out += ["Targets (issue 6):", ""]
+    out += [f"- {line}" for line in _verdicts(ours)] + [""]
+    return out
+
+
+def _verdicts(ours: Mapping[str, Any]) -> list[str]:
+    lines = []
+    ratio = ours.get("ratio")
+    if ratio is None:
+        lines.append(f"RMS ratio ≤ {TARGET_RATIO}: not measured.")
+    else:
+        ok = float(ratio) <= TARGET_RATIO
+        lines.append(
+            f"RMS ratio ≤ {TARGET_RATIO}: {'**reached**' if ok else '**not reached**'} "
+            f"(ours {_num(ratio)})."
+        )
+    tv = ours.get("tv_ratio")
+    if tv is None:
+        lines.append(f"torque total variation at most {MAX_TV_RATIO:g}x TDC's: not measured.")
+    else:
+        ok = float(tv) <= MAX_TV_RATIO
+        lines.append(
+            f"torque total variation at most {MAX_TV_RATIO:g}x TDC's: "
+            f"{'**met**' if ok else '**not met**'} (ours {_num(tv)}x)."
+        )
+    flc = _mean(ours.get("tdc_flc_rms_rad"))
+    for label, key in (("TDC-IVF", "ivf_rms_rad"), ("TDC-TSM", "tsm_rms_rad")):
+        other = _mean(ours.get(key))
+        if flc is None or other is None:
+            lines.append(f"TDC-FLC at least as good as {label}: not measured.")
+        else:
+            ok = flc <= other
+            lines.append(
+                f"TDC-FLC at least as good as {label}: {'**yes**' if ok else '**no**'} "
+                f"(mean RMS {_num(flc)} vs {_num(other)} rad, ratio {_num(flc / other, 3)})."
+            )
+    return lines
+
+
+def _joints_of(controllers: Mapping[str, Any]) -> list[str]:
+    names: list[str] = []
+    for c in controllers.values():
+        for j in _mapping(c.get("joints") if isinstance(c, Mapping) else None, "joints"):
+            if j not in names:
+                names.append(j)
+    return names
+
+
+def _failure_lines(ctrl: str, failures: Sequence[Any]) -> list[str]:
+    lines = []
+    for f in list(failures)[:MAX_FAILURES_LISTED]:
+        f = f if isinstance(f, Mapping) else {}
+        t = f.get("time_s")
+        when = _DASH if t is None else f"{float(t):.3f} s"
+        lines.append(
+            f"- `{ctrl}`, seed {f.get('seed', _DASH)}: at {when}, joint "
+            f"`{f.get('joint', _DASH)}`: {f.get('reason', 'no reason recorded')}"
+        )
+    if len(failures) > MAX_FAILURES_LISTED:
+        lines.append(f"- `{ctrl}`: … and {len(failures) - MAX_FAILURES_LISTED} more")
+    return lines
+
+
+def _setting(
+    exp_name: str, set_name: str, st: Mapping[str, Any], key_joints: Sequence[str]
+) -> list[str]:
+    out = [f"#### Setting `{set_name}`", ""]
+    if st.get("description"):
+        out += [str(st["description"]), ""]
+    mbar = _mapping(st.get("mbar"), f"{exp_name}.{set_name}.mbar")
+    limit = st.get("torque_limit_nm")
+    limit_txt = "none (as in the paper)" if limit is None else f"{float(limit):g} N m"
+    mbar_txt = ", ".join(f"{j} {_num(v, 3)}" for j, v in mbar.items()) if mbar else _DASH
+    out += [f"- M̄ [kg m²]: {mbar_txt}", f"- torque limit: {limit_txt}", ""]
+    controllers = _mapping(st.get("controllers"), f"{exp_name}.{set_name}.controllers")
+    if not controllers:
+        return [*out, "No controller was run in this setting.", ""]
+    order = _ordered(controllers, CONTROLLERS)
+    missing = [c for c in CONTROLLERS if c not in controllers]
+    run_rows = []
+    for ctrl in order:
+        c = _mapping(controllers[ctrl], f"{exp_name}.{set_name}.{ctrl}")
+        run_rows.append(
+            (
+                _code(ctrl),
+                c.get("n_runs", _DASH),
+                c.get("n_complete", _DASH),
+                c.get("n_fell", _DASH),
+                c.get("n_diverged", _DASH),
+                _num(c.get("real_time_factor"), 3),
+            )
+        )
+    out += _table(
+        ["controller", "runs", "complete", "fell", "diverged", "real-time factor"], run_rows
+    )
+    if missing:
+        out += [f"Not run in this setting: {', '.join(map(_code, missing))}.", ""]
+
+    all_joints = _joints_of(controllers)
+    shown = [j for j in key_joints if j in all_joints] or all_joints
+    rows = []
+    for ctrl in order:
+        joints = _mapping(controllers[ctrl].get("joints"), f"{exp_name}.{set_name}.{ctrl}.joints")
+        for j in shown:
+            m = joints.get(j)
+            if not isinstance(m, Mapping):
+                rows.append((_code(ctrl), _code(j), "no complete run", _DASH, _DASH, _DASH, _DASH))
+                continue
+            rms = m.get("rms_error_rad")
+            rms_deg = m.get("rms_error_deg")
+            rows.append(
+                (
+                    _code(ctrl),
+                    _code(j),
+                    _stat(rms),
+                    _stat(rms_deg) if rms_deg is not None else _stat(rms, _RAD2DEG),
+                    _stat(m.get("max_error_deg"))
+                    if m.get("max_error_deg") is not None
+                    else _stat(m.get("max_error_rad"), _RAD2DEG),
+                    _stat(m.get("rms_torque_nm")),
+                    _stat(m.get("torque_tv_nm")),
+                )
+            )
+    if rows:
+        out += _table(
+            [
+                "controller",
+                "joint",
+                "RMS error [rad]",
+                "RMS error [deg]",
+                "max error [deg]",
+                "RMS torque [N m]",
+                "torque TV [N m]",
+            ],
+            rows,
+        )
+    else:
+        out += ["No joint metrics recorded.", ""]
+
+    if len(all_joints) > len(shown):
+        matrix = []
+        for j in all_joints:
+            row = [_code(j)]
+            for ctrl in order:
+                m = _mapping(controllers[ctrl].get("joints"), "joints").get(j)
+                row.append(
+                    _stat(m.get("rms_error_deg"), digits=3) if isinstance(m, Mapping) else _DASH
+                )
+            matrix.append(row)
+        out += ["<details><summary>RMS error [deg] of every joint</summary>", ""]
+        out += _table(["joint", *map(_code, order)], matrix)
+        out += ["</details>", ""]
+
+    fail_lines: list[str] = []
+    for ctrl in order:
+        failures = controllers[ctrl].get("failures") or []
+        fail_lines += _failure_lines(ctrl, failures)
+    if fail_lines:
+        out += ["Falls and divergences (when, which joint, why):", "", *fail_lines, ""]
+    else:
+        out += ["No falls or divergences.", ""]
+    return out
+
+
+def _experiments(results: Mapping[str, Any], key_joints: Mapping[str, Sequence[str]]) -> list[str]:
+    experiments = _mapping(results.get("experiments"), "experiments")
+    out = ["## Results per experiment", ""]
+    for exp_name in _ordered(
+        list(experiments) + [e for e in EXPERIMENTS if e not in experiments], EXPERIMENTS
+    ):
+        exp = experiments.get(exp_name)
+        if exp is None:
+            out += [f"### Experiment `{exp_name}`: not run", ""]
+            continue
+        exp = _mapping(exp, f"experiments.{exp_name}")
+        out += [f"### Experiment `{exp_name}`", ""]
+        seeds = exp.get("seeds") or []
+        out += [
+            f"Seeds ({len(seeds)}, the same for every controller): "
+            f"{', '.join(map(str, seeds)) or _DASH}",
+            "",
+        ]
+        config = exp.get("config")
+        if config:
+            text = json.dumps(config, indent=2, sort_keys=True, default=str)
+            out += [
+                "<details><summary>configuration</summary>",
+                "",
+                "```json",
+                text,
+                "```",
+                "",
+                "</details>",
+                "",
+            ]
+        settings = _mapping(exp.get("settings"), f"experiments.{exp_name}.settings")
+        if not settings:
+            out += ["No setting of this experiment was run.", ""]
+        keys = key_joints.get(exp_name, ())
+        for set_name, st in settings.items():
+            out += _setting(exp_name, set_name, _mapping(st, f"{exp_name}.{set_name}"), keys)
+    return out
+
+
+def _messages(results: Mapping[str, Any]) -> list[str]:
+    msgs = results.get("messages") or []
+    out = ["## Messages", ""]
+    out += [f"- {m}" for m in msgs] if msgs else ["None."]
+    return [*out, ""]
+
+
+def _relative(path: str, base_dir: Path | None) -> str:
+    p = Path(path)
+    if base_dir is not None and p.is_absolute():
+        try:
+            return p.relative_to(base_dir.resolve()).as_posix()
+        except ValueError:
+            return os.path.relpath(p, base_dir.resolve())
+    return p.as_posix()
+
+
+def _figures(figures: Mapping[str, str], base_dir: Path | None) -> list[str]:
+    out = ["## Figures", ""]
+    if not figures:
+        return [*out, "No figures were written.", ""]
+    for key in _ordered(figures, tuple(FIGURE_CAPTIONS)):
+        rel = _relative(str(figures[key]), base_dir)
+        caption = FIGURE_CAPTIONS.get(key, key.replace("_", " "))
+        exists = base_dir is None or (base_dir / rel).exists()
+        missing = "" if exists else " (file missing)"
+        out += [f"### {caption}{missing}", ""]
+        if Path(rel).suffix.lower() in (".png", ".jpg", ".jpeg", ".gif", ".svg"):
+            out += [f"![{caption}]({rel})", ""]
+        else:
+            out += [f"[{rel}]({rel})", ""]
+    return out
+
+
+def _deviations(deviations_md: str | None) -> list[str]:
+    out = ["## Deviations from the paper", ""]
+    if deviations_md is None or not deviations_md.strip():
+        return [*out, "Not supplied with this report (see `docs/deviations.md`).", ""]
+    lines = deviations_md.strip().splitlines()
+    if lines and re.match(r"#\s", lines[0]):
+        lines = lines[1:]  # drop the file's own title
+    demoted = [("#" + ln) if re.match(r"#{1,5}\s", ln) else ln for ln in lines]
+    return [*out, *demoted, ""]
+
+
+# -- public API ------------------------------------------------------------------------------------
+def render_report(
+    results: Mapping[str, Any],
+    figures: Mapping[str, str] | None = None,
+    *,
+    base_dir: str | os.PathLike[str] | None = None,
+    deviations_md: str | None = None,
+    key_joints: Mapping[str, Sequence[str]] | None = None,
+) -> str:
+    """The Markdown text of the report.
+
+    ``figures`` (key -> path) is merged over ``results["figures"]``; paths are written relative
+    to ``base_dir`` (the folder of report.md), and a figure missing there is flagged.
+    ``key_joints`` overrides :data:`KEY_JOINTS` per experiment.
+    """
+    if not isinstance(results, Mapping):
+        raise ParameterError(f"results must be a dict (results.json), got {type(results).__name__}")
+    schema = results.get("schema")
+    if schema is not None and schema != SCHEMA:
+        raise FileFormatError(f"results schema {schema!r} is not supported; valid: {SCHEMA!r}")
+    figs = {**_mapping(results.get("figures"), "figures"), **dict(figures or {})}
+    base = None if base_dir is None else Path(base_dir)
+    keys = {**KEY_JOINTS, **dict(key_joints or {})}
+    lines = [
+        "# tdcflc run report: TDC and TDC-FLC on a MuJoCo humanoid",
+        "",
+        'A reproduction of D. S. Ahn, "Control of Humanoid Robots Using Time-Delay-Estimation '
+        "and Fuzzy Logic Systems\": the paper's left-ankle experiment and a whole-body walk. "
+        "Errors are q_d − q; RMS error = sqrt(mean(e²)) over a run; torque TV (total variation) "
+        "= Σ|τ_k − τ_{k−1}| over a run (chattering); mean ± std over the seeds of complete runs.",
+        "",
+    ]
+    lines += _header(results)
+    lines += _paper_comparison(results)
+    lines += _experiments(results, keys)
+    lines += _messages(results)
+    lines += _figures(figs, base)
+    lines += _deviations(deviations_md)
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def write_report(
+    results: Mapping[str, Any],
+    figures: Mapping[str, str] | None,
+    out_path: str | os.PathLike[str],
+    deviations_md: str | None = None,
+    *,
+    key_joints: Mapping[str, Sequence[str]] | None = None,
+) -> Path:
+    """Write ``report.md`` to ``out_path`` atomically (see :func:`render_report`).
+
+    Returns the path written.
+    """
+    target = Path(out_path)
+    text = render_report(
+        results, figures, base_dir=target.parent, deviations_md=deviations_md, key_joints=key_joints
+    )
+    with atomic_open(target, "w") as f:
+        f.write(text)
+    return target
+
+
+def load_results(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Read a ``results.json``; a clear FileFormatError if it is not JSON or not our schema."""
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise ParameterError(f"results file {str(p)!r} does not exist") from None
+    except json.JSONDecodeError as exc:
+        raise FileFormatError(f"{str(p)!r} is not valid JSON: {exc}") from None
+    if not isinstance(data, dict) or data.get("schema") != SCHEMA:
+        got = data.get("schema") if isinstance(data, dict) else type(data).__name__
+        raise FileFormatError(f"{str(p)!r} has schema {got!r}; valid: {SCHEMA!r}")
+    return data

@@ -1,0 +1,91 @@
+"""One look for every figure: sizes, fonts, colours per controller, 150 dpi, atomic saving.
+
+Figures are built with :class:`matplotlib.figure.Figure` (Agg canvas), never with pyplot, so no
+global figure state leaks between figures. The style is applied with :func:`style_context`
+only while a figure is being built.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import matplotlib as mpl
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+DPI = 150
+"""Resolution of every saved figure [dots per inch]."""
+
+STYLE: dict[str, Any] = {
+    "font.size": 9.0,
+    "axes.titlesize": 10.0,
+    "axes.labelsize": 9.0,
+    "legend.fontsize": 8.0,
+    "xtick.labelsize": 8.0,
+    "ytick.labelsize": 8.0,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "grid.linewidth": 0.5,
+    "lines.linewidth": 1.2,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "legend.frameon": False,
+    "savefig.dpi": DPI,
+    "savefig.bbox": "tight",
+}
+
+CONTROLLER_COLORS: dict[str, str] = {
+    "pd": "#7f7f7f",
+    "tdc": "#1f77b4",
+    "tdc-ivf": "#2ca02c",
+    "tdc-tsm": "#9467bd",
+    "tdc-flc": "#d62728",
+    "tdc-flc-paper": "#ff7f0e",
+}
+"""Fixed colours, so a controller looks the same in every figure."""
+
+_CYCLE = ("#17becf", "#8c564b", "#e377c2", "#bcbd22", "#393b79", "#637939")
+
+REFERENCE_COLOR = "#000000"
+SUPPORT_COLORS: dict[str, str] = {"left": "#c6dbef", "right": "#fdd0a2", "double": "#d9d9d9"}
+"""Background shading of the support phases."""
+
+
+def color_for(label: str, index: int = 0) -> str:
+    """The colour of a controller label; unknown labels take colours from a fixed cycle."""
+    key = label.lower().split(" ")[0]
+    if key in CONTROLLER_COLORS:
+        return CONTROLLER_COLORS[key]
+    return _CYCLE[index % len(_CYCLE)]
+
+
+@contextmanager
+def style_context() -> Iterator[None]:
+    """The house style, restored afterwards."""
+    with mpl.rc_context(STYLE):
+        yield
+
+
+def new_figure(width_in: float, height_in: float) -> Figure:
+    """An empty Figure with an Agg canvas (no pyplot), ``width_in`` x ``height_in`` inches."""
+    fig = Figure(figsize=(width_in, height_in), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def save_figure(fig: Figure, out: str | os.PathLike[str], *, dpi: int = DPI) -> Path:
+    """Save ``fig`` to ``out`` atomically (temporary file beside it, then rename)."""
+    from tdcflc.report.rundir import atomic_write_with
+
+    target = Path(out)
+    fmt = target.suffix.lstrip(".").lower() or "png"
+
+    def _write(tmp: Path) -> None:
+        with style_context():
+            fig.savefig(tmp, dpi=dpi, format=fmt)
+
+    return atomic_write_with(target, _write)

@@ -1,0 +1,116 @@
+"""Run folders: .partial while running, renamed when complete, FAILED.txt on an exception."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from tdcflc.errors import ParameterError
+from tdcflc.report.figures import convergence_figure
+from tdcflc.report.rundir import FAILED_FILE, RunDir, atomic_open, to_json_text
+
+
+def _listing(root):
+    return sorted(p.name for p in root.iterdir())
+
+
+def test_complete_run_is_renamed_and_holds_every_file(tmp_path):
+    with RunDir.create(root=tmp_path, name="demo") as run:
+        assert run.path == tmp_path / "demo.partial" and run.path.is_dir()
+        assert not (tmp_path / "demo").exists()  # nothing looks complete while running
+        run.write_json("results.json", {"a": np.float64(1.5), "b": np.arange(3), "n": np.int64(7)})
+        run.write_text("sub/notes.txt", "hello\n")
+        run.savefig(convergence_figure({"pso": [3.0, 2.0, 1.0]}), "conv.png")
+    final = tmp_path / "demo"
+    assert _listing(tmp_path) == ["demo"]
+    assert run.completed and run.path == final
+    assert json.loads((final / "results.json").read_text()) == {"a": 1.5, "b": [0, 1, 2], "n": 7}
+    assert (final / "sub" / "notes.txt").read_text() == "hello\n"
+    png = (final / "conv.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    # no temporary files left behind
+    assert sorted(p.name for p in final.rglob("*")) == [
+        "conv.png",
+        "notes.txt",
+        "results.json",
+        "sub",
+    ]
+
+
+def test_exception_leaves_partial_with_traceback(tmp_path):
+    with pytest.raises(ZeroDivisionError), RunDir.create(root=tmp_path, name="bad") as run:
+        run.write_text("half.txt", "x")
+        _ = 1 / 0
+    assert _listing(tmp_path) == ["bad.partial"]
+    failed = (tmp_path / "bad.partial" / FAILED_FILE).read_text()
+    assert "ZeroDivisionError" in failed and "Traceback" in failed
+    assert not run.completed
+
+
+def test_existing_run_is_refused_before_any_work(tmp_path):
+    (tmp_path / "demo").mkdir()
+    with pytest.raises(ParameterError, match=str(tmp_path / "demo")):
+        RunDir.create(root=tmp_path, name="demo")
+    assert _listing(tmp_path) == ["demo"]  # nothing created
+
+
+def test_overwrite_replaces_only_at_successful_end(tmp_path):
+    old = tmp_path / "demo"
+    old.mkdir()
+    (old / "old.txt").write_text("old")
+    with pytest.raises(RuntimeError), RunDir.create(root=tmp_path, name="demo", overwrite=True):
+        assert (old / "old.txt").exists()  # still there during the run
+        raise RuntimeError("boom")
+    assert (old / "old.txt").read_text() == "old"  # a failed run does not destroy the old one
+    with RunDir.create(root=tmp_path, name="demo", overwrite=True) as run:
+        run.write_text("new.txt", "new")
+    assert _listing(tmp_path) == ["demo"]
+    assert _listing(old) == ["new.txt"]
+
+
+def test_leftover_partial_is_refused_unless_overwrite(tmp_path):
+    (tmp_path / "x.partial").mkdir()
+    with pytest.raises(ParameterError, match="unfinished"):
+        RunDir.create(root=tmp_path, name="x")
+    with RunDir.create(root=tmp_path, name="x", overwrite=True):
+        pass
+    assert _listing(tmp_path) == ["x"]
+
+
+def test_timestamp_names_do_not_collide(tmp_path):
+    with RunDir.create(root=tmp_path) as a, RunDir.create(root=tmp_path) as b:
+        assert a.name != b.name
+        assert a.name.endswith("Z") or "Z-" in a.name
+    assert len(_listing(tmp_path)) == 2
+
+
+@pytest.mark.parametrize("bad", ["", "a/b", "..", "x.partial"])
+def test_bad_names(tmp_path, bad):
+    with pytest.raises(ParameterError):
+        RunDir.create(root=tmp_path, name=bad)
+
+
+def test_file_names_stay_inside_the_run(tmp_path):
+    with RunDir.create(root=tmp_path, name="r") as run:
+        for bad in ("../escape.txt", "/etc/x", ""):
+            with pytest.raises(ParameterError):
+                run.write_text(bad, "x")
+    assert not (tmp_path / "escape.txt").exists()
+
+
+def test_json_nonfinite_becomes_null_and_unknown_types_are_refused():
+    text = to_json_text({"nan": math.nan, "inf": np.float32("inf"), "ok": True})
+    assert json.loads(text) == {"nan": None, "inf": None, "ok": True}
+    with pytest.raises(ParameterError, match="set"):
+        to_json_text({"s": {1, 2}})
+
+
+def test_atomic_open_keeps_old_file_on_error(tmp_path):
+    target = tmp_path / "f.txt"
+    target.write_text("old")
+    with pytest.raises(KeyError), atomic_open(target) as f:
+        f.write("new")
+        raise KeyError("x")
+    assert target.read_text() == "old"
+    assert _listing(tmp_path) == ["f.txt"]
