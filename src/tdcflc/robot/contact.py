@@ -1,0 +1,137 @@
+"""Centre of pressure of the foot-floor contacts, and the sole sensors.
+
+On flat ground the CoP of the contact forces equals the ZMP: cop = sum(f_n,i p_i) / sum(f_n,i)
+over the foot-floor contacts (reference walking-and-mujoco.md §2.5).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from tdcflc.errors import LookupNameError
+from tdcflc.robot.model import FLOOR, SOLE_GEOMS
+
+SIDES = ("left", "right")
+
+
+def _geom_id(model: mujoco.MjModel, name: str) -> int:
+    gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+    if gid < 0:
+        raise LookupNameError(f"geom {name!r} is not in the model (is it a tdcflc.robot model?)")
+    return gid
+
+
+def centre_of_pressure(model: mujoco.MjModel, data: mujoco.MjData):
+    """CoP from the floor-sole contact forces (``mj_contactForce``), after a step or mj_forward.
+
+    Returns ``(cop_xy (2,) [m], normal_force_total [N], per_foot)`` with ``per_foot[side]`` =
+    ``{"force_n": float, "cop_xy": (2,) or NaN if unloaded, "ncon": int}`` for "left", "right".
+    ``cop_xy`` is NaN when no foot carries load.
+    """
+    floor = _geom_id(model, FLOOR)
+    soles = {_geom_id(model, g): side for g, side in zip(SOLE_GEOMS, SIDES, strict=True)}
+    f6 = np.zeros(6)
+    acc = {s: [0.0, np.zeros(2), 0] for s in SIDES}
+    for i in range(data.ncon):
+        c = data.contact[i]
+        g1, g2 = int(c.geom[0]), int(c.geom[1])
+        if floor == g1 and g2 in soles:
+            side = soles[g2]
+        elif floor == g2 and g1 in soles:
+            side = soles[g1]
+        else:
+            continue
+        if c.efc_address < 0:
+            continue
+        mujoco.mj_contactForce(model, data, i, f6)
+        # f6[0] is the normal force along the contact frame's first axis; on flat ground its
+        # vertical component is what the CoP weighs by.
+        fn = abs(f6[0] * c.frame[2])
+        a = acc[side]
+        a[0] += fn
+        a[1] += fn * c.pos[:2]
+        a[2] += 1
+    per_foot = {}
+    total = 0.0
+    moment = np.zeros(2)
+    for s in SIDES:
+        fn, m_xy, n = acc[s]
+        per_foot[s] = {
+            "force_n": float(fn),
+            "cop_xy": m_xy / fn if fn > 0 else np.full(2, np.nan),
+            "ncon": int(n),
+        }
+        total += fn
+        moment += m_xy
+    cop = moment / total if total > 0 else np.full(2, np.nan)
+    return cop, float(total), per_foot
+
+
+def sole_sensor_cop(model: mujoco.MjModel, data: mujoco.MjData):
+    """CoP from the ``<contact reduce="netforce">`` sole sensors (computed in C, cheaper).
+
+    Same return value as :func:`centre_of_pressure`; ``ncon`` is the sensor's match count.
+    """
+    per_foot = {}
+    total = 0.0
+    moment = np.zeros(2)
+    for s, prefix in zip(SIDES, "lr", strict=True):
+        v = data.sensor(f"{prefix}_sole_cop").data  # found, force (3, world), pos (3)
+        fn = float(v[3]) if v[0] > 0 else 0.0
+        fn = max(fn, 0.0)
+        per_foot[s] = {
+            "force_n": fn,
+            "cop_xy": v[4:6].copy() if fn > 0 else np.full(2, np.nan),
+            "ncon": int(v[0]),
+        }
+        total += fn
+        moment += fn * v[4:6] if fn > 0 else 0.0
+    cop = moment / total if total > 0 else np.full(2, np.nan)
+    return cop, float(total), per_foot
+
+
+def support_polygon(model: mujoco.MjModel, data: mujoco.MjData, sides=SIDES) -> np.ndarray:
+    """Convex hull (counter-clockwise, (K, 2) [m]) of the sole box corners of the feet ``sides``."""
+    pts = []
+    for s in sides:
+        g = data.geom(f"{s[0]}_sole")
+        size = model.geom(f"{s[0]}_sole").size
+        R = g.xmat.reshape(3, 3)
+        for sx in (-1, 1):
+            for sy in (-1, 1):
+                p = g.xpos + R @ np.array([sx * size[0], sy * size[1], -size[2]])
+                pts.append(p[:2])
+    return _hull(np.array(pts))
+
+
+def _hull(p: np.ndarray) -> np.ndarray:
+    """Andrew's monotone chain convex hull, counter-clockwise."""
+    p = p[np.lexsort((p[:, 1], p[:, 0]))]
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list = []
+    for q in p:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
+            lower.pop()
+        lower.append(q)
+    upper: list = []
+    for q in p[::-1]:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
+            upper.pop()
+        upper.append(q)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def signed_distance_inside(polygon: np.ndarray, point: np.ndarray) -> float:
+    """Distance [m] from ``point`` to the edge of a CCW convex ``polygon``: > 0 inside."""
+    d = np.inf
+    n = len(polygon)
+    for i in range(n):
+        a, b = polygon[i], polygon[(i + 1) % n]
+        e = b - a
+        normal_in = np.array([-e[1], e[0]]) / np.linalg.norm(e)
+        d = min(d, float(normal_in @ (point - a)))
+    return d

@@ -1,0 +1,131 @@
+"""Headless rendering of the humanoid: backend choice and frames.
+
+The backend is ``MUJOCO_GL`` if it is set, else ``egl``, then ``osmesa``. MuJoCo reads
+``MUJOCO_GL`` when ``mujoco`` is first imported, so the choice can only be made before that; if
+``mujoco`` was imported already, the backend it picked is used as it is. When no backend can
+start, :class:`RenderingUnavailableError` says what to install; nothing else is raised.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator
+
+import numpy as np
+
+from tdcflc.errors import LookupNameError, ParameterError, RenderingUnavailableError
+
+BACKENDS = ("egl", "osmesa")
+_INSTALL_HINT = (
+    "install an OpenGL backend for headless rendering: EGL (Debian/Ubuntu: apt-get install "
+    "libegl1 libgl1-mesa-dri) or OSMesa (apt-get install libosmesa6), then set MUJOCO_GL=egl "
+    "or MUJOCO_GL=osmesa"
+)
+
+
+def _try_context(width: int, height: int):
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(
+        f'<mujoco><visual><global offwidth="{width}" offheight="{height}"/></visual>'
+        '<worldbody><geom type="sphere" size="0.1"/></worldbody></mujoco>'
+    )
+    r = mujoco.Renderer(m, height=8, width=8)
+    r.close()
+
+
+def select_backend() -> str:
+    """Set up a headless GL backend; return its name or raise RenderingUnavailableError."""
+    import sys
+
+    if "mujoco" in sys.modules and "MUJOCO_GL" not in os.environ:
+        candidates: tuple[str, ...] = ("(already imported)",)
+    elif "MUJOCO_GL" in os.environ:
+        candidates = (os.environ["MUJOCO_GL"],)
+    else:
+        candidates = BACKENDS
+    errors = []
+    for name in candidates:
+        if not name.startswith("("):
+            os.environ["MUJOCO_GL"] = name
+            if name == "osmesa":
+                os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+        try:
+            _try_context(8, 8)
+            return os.environ.get("MUJOCO_GL", name)
+        except Exception as exc:
+            errors.append(f"{name}: {type(exc).__name__}: {exc}")
+            if "mujoco" in sys.modules:
+                break  # the GL platform is fixed once mujoco is imported; retrying is pointless
+    raise RenderingUnavailableError(
+        "no headless rendering backend could start (" + "; ".join(errors) + "); " + _INSTALL_HINT
+    )
+
+
+def _renderer(model, width: int, height: int):
+    import mujoco
+
+    for name, v in (("width", width), ("height", height)):
+        if not isinstance(v, (int, np.integer)) or v <= 0:
+            raise ParameterError(f"{name} must be a positive int [pixels], got {v!r}")
+    if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
+        raise ParameterError(
+            f"frame {width}x{height} exceeds the model's offscreen buffer "
+            f"{model.vis.global_.offwidth}x{model.vis.global_.offheight}"
+        )
+    select_backend()
+    try:
+        return mujoco.Renderer(model, height=height, width=width)
+    except Exception as exc:
+        raise RenderingUnavailableError(
+            f"could not create the renderer: {exc}; {_INSTALL_HINT}"
+        ) from exc
+
+
+def _check_camera(model, camera: str | int) -> None:
+    import mujoco
+
+    if isinstance(camera, str):
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
+            names = [model.camera(i).name for i in range(model.ncam)]
+            raise LookupNameError(f"camera {camera!r} is unknown; valid: {', '.join(names)}")
+
+
+def render_frames(
+    model,
+    qpos_sequence: Iterable[np.ndarray],
+    *,
+    camera: str | int = "track",
+    width: int = 640,
+    height: int = 480,
+) -> Iterator[np.ndarray]:
+    """Yield one (height, width, 3) uint8 RGB frame per qpos (kinematics only, no dynamics)."""
+    import mujoco
+
+    _check_camera(model, camera)
+    qs = qpos_sequence
+    if isinstance(qs, np.ndarray):
+        if qs.ndim != 2 or qs.shape[1] != model.nq:
+            raise ParameterError(
+                f"qpos_sequence must have shape (T, nq={model.nq}), got {qs.shape}"
+            )
+    renderer = _renderer(model, width, height)
+    data = mujoco.MjData(model)
+    try:
+        for q in qs:
+            q = np.asarray(q, float)
+            if q.shape != (model.nq,):
+                raise ParameterError(f"each qpos must have shape ({model.nq},), got {q.shape}")
+            data.qpos[:] = q
+            mujoco.mj_forward(model, data)
+            renderer.update_scene(data, camera=camera)
+            yield renderer.render().copy()
+    finally:
+        renderer.close()
+
+
+def render_pose(
+    model, qpos: np.ndarray, *, camera: str | int = "track", width: int = 640, height: int = 480
+) -> np.ndarray:
+    """One (height, width, 3) uint8 RGB frame of the model at ``qpos``."""
+    return next(iter(render_frames(model, [qpos], camera=camera, width=width, height=height)))
