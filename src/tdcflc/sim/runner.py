@@ -125,9 +125,9 @@ class ControlGroup:
     joints: tuple[str, ...]
     controller: object
     reset_on_support_change: bool = False
-    """Call ``controller.reset(q, qd, tau_applied)`` when the planned support phase changes:
-    restarts the ISS s (eq. 14) so integral-like corrections cannot wind up the internal forces
-    of the double-support closed chain (SPEC §1)."""
+    """Restart the ISS s (eq. 14) when the planned support phase changes (``reset_s()``, or
+    ``reset(q, qd, tau_applied)`` for a controller without it), so integral-like corrections
+    cannot wind up the internal forces of the double-support closed chain (SPEC §1)."""
     label: str = ""
 
 
@@ -143,6 +143,8 @@ class SimOptions:
     foot_geoms: tuple[str, str] | None = ("l_sole", "r_sole")
     """(left, right) sole geoms for the per-foot normal force and CoP; ``None`` or missing: off."""
     floor_geom: str = "floor"
+    foot_sensors: tuple[str, str] | None = ("l_sole_cop", "r_sole_cop")
+    """(left, right) net-force contact sensors, used for the CoP when the model has them."""
     contact_log_every: int = 1
     """Compute contact forces and the CoP every this many ticks."""
     contact_threshold_n: float = 1.0
@@ -162,6 +164,7 @@ class SimOptions:
             "criteria": self.criteria.to_json(),
             "foot_geoms": list(self.foot_geoms) if self.foot_geoms else None,
             "floor_geom": self.floor_geom,
+            "foot_sensors": list(self.foot_sensors) if self.foot_sensors else None,
             "contact_log_every": self.contact_log_every,
             "contact_threshold_n": self.contact_threshold_n,
         }
@@ -333,15 +336,28 @@ def _base_body(model: mujoco.MjModel) -> int:
 
 
 class _ContactProbe:
-    """Per-foot normal force [N] and CoP [m] on the floor, from MuJoCo's contact forces."""
+    """Per-foot normal force [N] and CoP [m] on the floor.
+
+    Reads the model's ``<contact reduce="netforce">`` sole sensors when it has them
+    (``<foot>_cop`` named in ``SimOptions.foot_sensors``, data: found, force (3, world), pos (3));
+    otherwise sums ``mj_contactForce`` over the floor-sole contacts (slower).
+    """
 
     def __init__(self, model: mujoco.MjModel, options: SimOptions) -> None:
         self.enabled = False
+        self.sensor_adr = None
         if options.foot_geoms is None:
             return
+        if options.foot_sensors is not None:
+            sids = [
+                mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, s)
+                for s in options.foot_sensors
+            ]
+            if min(sids) >= 0 and all(model.sensor_dim[i] >= 7 for i in sids):
+                self.sensor_adr = [int(model.sensor_adr[i]) for i in sids]
         ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in options.foot_geoms]
         floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, options.floor_geom)
-        if min(ids) < 0 or floor < 0:
+        if self.sensor_adr is None and (min(ids) < 0 or floor < 0):
             return
         self.enabled = True
         self.left, self.right = ids
@@ -350,28 +366,20 @@ class _ContactProbe:
         self._f = np.zeros(6)
 
     def measure(self, model, data, cop_out, force_out) -> int:
-        fl = fr = 0.0
-        mx = my = 0.0
-        f6 = self._f
-        for i in range(data.ncon):
-            con = data.contact[i]
-            g1, g2 = con.geom
-            if g1 == self.floor:
-                other = g2
-            elif g2 == self.floor:
-                other = g1
-            else:
-                continue
-            if other != self.left and other != self.right:
-                continue
-            mujoco.mj_contactForce(model, data, i, f6)
-            fn = f6[0]
-            if other == self.left:
-                fl += fn
-            else:
-                fr += fn
-            mx += fn * con.pos[0]
-            my += fn * con.pos[1]
+        if self.sensor_adr is not None:
+            sd = data.sensordata
+            fl = fr = mx = my = 0.0
+            for side, adr in enumerate(self.sensor_adr):
+                if sd[adr] > 0 and sd[adr + 3] > 0:
+                    fn = sd[adr + 3]
+                    mx += fn * sd[adr + 4]
+                    my += fn * sd[adr + 5]
+                    if side == 0:
+                        fl = fn
+                    else:
+                        fr = fn
+        else:
+            fl, fr, mx, my = self._from_contacts(model, data)
         force_out[0] = fl
         force_out[1] = fr
         total = fl + fr
@@ -382,8 +390,42 @@ class _ContactProbe:
         rc = fr > self.threshold
         return 3 if (lc and rc) else 1 if lc else 2 if rc else 0
 
+    def _from_contacts(self, model, data):
+        fl = fr = mx = my = 0.0
+        f6 = self._f
+        for i in range(data.ncon):
+            con = data.contact[i]
+            g1, g2 = con.geom
+            if g1 == self.floor:
+                other = g2
+            elif g2 == self.floor:
+                other = g1
+            else:
+                continue
+            if (other != self.left and other != self.right) or con.efc_address < 0:
+                continue
+            mujoco.mj_contactForce(model, data, i, f6)
+            fn = abs(f6[0] * con.frame[2])
+            if other == self.left:
+                fl += fn
+            else:
+                fr += fn
+            mx += fn * con.pos[0]
+            my += fn * con.pos[1]
+        return fl, fr, mx, my
+
 
 # --------------------------------------------------------------------------- the loop
+def _restart_s(controller, q, qd, tau_applied) -> None:
+    """Restart the ISS s at a contact change: ``reset_s()`` when the controller has it (the TDE
+    keeps its history), else a full ``reset`` from the current state and applied torque."""
+    reset_s = getattr(controller, "reset_s", None)
+    if reset_s is not None:
+        reset_s()
+    else:
+        controller.reset(q.copy(), qd.copy(), tau_applied.copy())
+
+
 def simulate(
     model: mujoco.MjModel,
     reference: Reference,
@@ -532,7 +574,7 @@ def simulate(
             measured[k] = probe.measure(model, data, cop[k], ffn[k])
         for ctl, sl, qv, qdv, tav, qrg, qdrg, qddrg, ls, lc, rs in rt:
             if rs and change[k]:
-                ctl.reset(qv.copy(), qdv.copy(), tav.copy())
+                _restart_s(ctl, qv, qdv, tav)
             tau[sl] = ctl.torque(qv, qdv, qrg[k], qdrg[k], qddrg[k], tav)
             ls[k] = ctl.s
             lc[k] = ctl.last_correction
