@@ -1,0 +1,473 @@
+"""The compiled Mamdani kernel (numba, ``cache=True``).
+
+Everything a FIS needs at run time is packed at build time into one float64 array ``fd`` and
+one int64 array ``ia`` (layout: :mod:`tdcflc.fuzzy.mamdani`, ``_pack``); scratch space is one
+preallocated float64 array ``work``. A call therefore passes five arrays and allocates nothing.
+
+Exact centroid (paper §2.2, "center of area"): the output range is cut at every breakpoint of
+every output set, so each set is linear on each segment. On a segment the implied sets
+(``min(alpha, mu)`` or ``alpha * mu``) and their aggregate are linear between the points where
+two of the lines involved cross; those points are computed, the aggregate is evaluated there and
+area and moment are integrated in closed form. With ``probor`` aggregation the aggregate is a
+polynomial between those points and is integrated by Gauss-Legendre quadrature of sufficient
+order (exact up to rounding).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+
+# --- header of ``ia`` (indices into the int array) --------------------------------------------
+H_N_IN, H_N_OUT, H_N_RULES = 0, 1, 2
+H_AND, H_OR, H_IMP, H_AGG, H_DEFUZZ = 3, 4, 5, 6, 7
+H_SAMPLED, H_N_SAMPLES, H_CLIP, H_N_GL = 8, 9, 10, 11
+H_MF_START, H_MF_KIND, H_ANT, H_CONN, H_CONS = 12, 13, 14, 15, 16
+H_OUT_NSETS, H_KNOT_START, H_SEGVAL_START, H_SAMP_START = 17, 18, 19, 20
+H_K_MAX, H_MAX_CAND, H_MAX_PIECES = 21, 22, 23
+H_F_IN_RANGE, H_F_MF_PAR, H_F_WEIGHT, H_F_OUT_RANGE, H_F_DEFAULT = 24, 25, 26, 27, 28
+H_F_KNOTS, H_F_SEGVAL, H_F_SAMP, H_F_GL_X, H_F_GL_W = 29, 30, 31, 32, 33
+H_N_MF = 34
+HEADER_SIZE = 36
+
+# operator codes
+AND_MIN, AND_PROD = 0, 1
+OR_MAX, OR_PROBOR = 0, 1
+IMP_MIN, IMP_PROD = 0, 1
+AGG_MAX, AGG_SUM, AGG_PROBOR = 0, 1, 2
+DF_CENTROID, DF_BISECTOR, DF_MOM, DF_SOM, DF_LOM = 0, 1, 2, 3, 4
+PROBOR_SUBDIV = 16  # linear pieces per sub-interval for non-centroid defuzzifiers with probor
+
+
+@numba.njit(cache=True, inline="always")
+def _mf(kind, p0, p1, p2, p3, x):
+    """Membership degree (MATLAB semantics, see membership.py)."""
+    if kind == 0:  # trimf [a b c]
+        if x == p1:
+            return 1.0
+        if p0 < x < p1:
+            return (x - p0) / (p1 - p0)
+        if p1 < x < p2:
+            return (p2 - x) / (p2 - p1)
+        return 0.0
+    if kind == 1:  # trapmf [a b c d]
+        if x >= p1:
+            y1 = 1.0
+        elif x < p0:
+            y1 = 0.0
+        else:
+            y1 = (x - p0) / (p1 - p0)
+        if x <= p2:
+            y2 = 1.0
+        elif x > p3:
+            y2 = 0.0
+        else:
+            y2 = (p3 - x) / (p3 - p2)
+        return y1 if y1 < y2 else y2
+    if kind == 2:  # gaussmf [sigma c]
+        d = x - p1
+        return math.exp(-d * d / (2.0 * p0 * p0))
+    if kind == 3:  # gbellmf [a b c]
+        return 1.0 / (1.0 + abs((x - p2) / p0) ** (2.0 * p1))
+    # sigmf [a c]
+    return 1.0 / (1.0 + math.exp(-p0 * (x - p1)))
+
+
+@numba.njit(cache=True)
+def _agg_at(t, seg, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg):
+    """Aggregated membership at parameter t in [0, 1] of a segment."""
+    f = 0.0
+    for q in range(n_act):
+        c = int(act[q])
+        k = int(cset[c])
+        base = segval0 + (seg * o_nsets + k) * 2
+        vl = fd[base]
+        vr = fd[base + 1]
+        mu = vl + (vr - vl) * t
+        a = alpha[c]
+        if imp == IMP_MIN:
+            v = a if a < mu else mu
+        else:
+            v = a * mu
+        if agg == AGG_MAX:
+            if v > f:
+                f = v
+        elif agg == AGG_SUM:
+            f += v
+        else:
+            f = f + v - f * v
+    return f
+
+
+@numba.njit(cache=True)
+def _add_cross(p0, p1, q0, q1, cand, nc):
+    d0 = p0 - q0
+    d1 = p1 - q1
+    if (d0 < 0.0 < d1) or (d1 < 0.0 < d0):
+        cand[nc] = d0 / (d0 - d1)
+        return nc + 1
+    return nc
+
+
+@numba.njit(cache=True)
+def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire):
+    """Defuzzified value of output ``o`` given the firing strengths in work[w_fire:]."""
+    n_out = ia[H_N_OUT]
+    n_rules = ia[H_N_RULES]
+    imp = ia[H_IMP]
+    agg = ia[H_AGG]
+    defz = ia[H_DEFUZZ]
+    o_nsets = ia[ia[H_OUT_NSETS] + o]
+    default = fd[ia[H_F_DEFAULT] + o]
+    alpha = work[w_alpha:]
+    cset = work[w_cset:]
+    # components: one per output set (max aggregation: max over its rules) or one per rule
+    n_comp = 0
+    if agg == AGG_MAX:
+        for k in range(o_nsets):
+            alpha[k] = 0.0
+            cset[k] = k
+        for r in range(n_rules):
+            c = ia[ia[H_CONS] + r * n_out + o]
+            if c > 0:
+                fr = work[w_fire + r]
+                if fr > alpha[c - 1]:
+                    alpha[c - 1] = fr
+        n_comp = o_nsets
+    else:
+        for r in range(n_rules):
+            c = ia[ia[H_CONS] + r * n_out + o]
+            fr = work[w_fire + r]
+            if c > 0 and fr > 0.0:
+                alpha[n_comp] = fr
+                cset[n_comp] = c - 1
+                n_comp += 1
+    fired = False
+    for q in range(n_comp):
+        if alpha[q] > 0.0:
+            fired = True
+    if not fired:
+        return default
+
+    if ia[H_SAMPLED] == 1:  # MATLAB: NumSamplePoints samples, sum(y * mu) / sum(mu)
+        ns = ia[H_N_SAMPLES]
+        sbase = ia[H_F_SAMP] + ia[ia[H_SAMP_START] + o]
+        f = work[w_samp:]
+        fmax = 0.0
+        for j in range(ns):
+            v = 0.0
+            for q in range(n_comp):
+                a = alpha[q]
+                if a <= 0.0:
+                    continue
+                mu = fd[sbase + ns + j * o_nsets + int(cset[q])]
+                w = (a if a < mu else mu) if imp == IMP_MIN else a * mu
+                if agg == AGG_MAX:
+                    if w > v:
+                        v = w
+                elif agg == AGG_SUM:
+                    v += w
+                else:
+                    v = v + w - v * w
+            f[j] = v
+            if v > fmax:
+                fmax = v
+        total = 0.0
+        mom = 0.0
+        for j in range(ns):
+            total += f[j]
+            mom += fd[sbase + j] * f[j]
+        if total <= 0.0:
+            return default
+        if defz == DF_CENTROID:
+            return mom / total
+        if defz == DF_BISECTOR:
+            acc = 0.0
+            for j in range(ns):
+                acc += f[j]
+                if acc >= 0.5 * total:
+                    return fd[sbase + j]
+            return fd[sbase + ns - 1]
+        first = -1
+        last = -1
+        cnt = 0
+        s = 0.0
+        for j in range(ns):
+            if f[j] == fmax:
+                if first < 0:
+                    first = j
+                last = j
+                cnt += 1
+                s += fd[sbase + j]
+        if defz == DF_MOM:
+            return s / cnt
+        if defz == DF_SOM:
+            return fd[sbase + first]
+        return fd[sbase + last]
+
+    # ---- exact path ---------------------------------------------------------------------------
+    kb = ia[ia[H_KNOT_START] + o]
+    ke = ia[ia[H_KNOT_START] + o + 1]
+    knots = fd[ia[H_F_KNOTS] :]
+    segval0 = ia[H_F_SEGVAL] + ia[ia[H_SEGVAL_START] + o]
+    act = work[w_act:]
+    cand = work[w_cand:]
+    piece = work[w_piece:]
+    n_gl = ia[H_N_GL]
+    glx = fd[ia[H_F_GL_X] :]
+    glw = fd[ia[H_F_GL_W] :]
+    need_pieces = defz != DF_CENTROID
+    n_piece = 0
+    area = 0.0
+    moment = 0.0
+    for s in range(ke - kb - 1):
+        x0 = knots[kb + s]
+        x1 = knots[kb + s + 1]
+        h = x1 - x0
+        if h <= 0.0:
+            continue
+        # active components on this segment
+        n_act = 0
+        for q in range(n_comp):
+            if alpha[q] <= 0.0:
+                continue
+            base = segval0 + (s * o_nsets + int(cset[q])) * 2
+            if fd[base] > 0.0 or fd[base + 1] > 0.0:
+                act[n_act] = q
+                n_act += 1
+        if n_act == 0:
+            if need_pieces:
+                piece[4 * n_piece] = x0
+                piece[4 * n_piece + 1] = 0.0
+                piece[4 * n_piece + 2] = x1
+                piece[4 * n_piece + 3] = 0.0
+                n_piece += 1
+            continue
+        # candidate break parameters t in (0, 1)
+        cand[0] = 0.0
+        cand[1] = 1.0
+        nc = 2
+        for qa in range(n_act):
+            c = int(act[qa])
+            b = segval0 + (s * o_nsets + int(cset[c])) * 2
+            vl = fd[b]
+            vr = fd[b + 1]
+            a = alpha[c]
+            if imp == IMP_MIN:
+                nc = _add_cross(vl, vr, a, a, cand, nc)  # kink of min(alpha, mu)
+            if agg == AGG_MAX:
+                for qb in range(qa + 1, n_act):
+                    d = int(act[qb])
+                    bd = segval0 + (s * o_nsets + int(cset[d])) * 2
+                    wl = fd[bd]
+                    wr = fd[bd + 1]
+                    e = alpha[d]
+                    if imp == IMP_MIN:
+                        nc = _add_cross(vl, vr, wl, wr, cand, nc)
+                        nc = _add_cross(vl, vr, e, e, cand, nc)
+                        nc = _add_cross(a, a, wl, wr, cand, nc)
+                    else:
+                        nc = _add_cross(a * vl, a * vr, e * wl, e * wr, cand, nc)
+        # insertion sort of the candidates
+        for i in range(1, nc):
+            v = cand[i]
+            j = i - 1
+            while j >= 0 and cand[j] > v:
+                cand[j + 1] = cand[j]
+                j -= 1
+            cand[j + 1] = v
+        ta = cand[0]
+        fa = _agg_at(ta, s, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg)
+        for i in range(1, nc):
+            tb = cand[i]
+            if tb <= ta:
+                continue
+            fb = _agg_at(tb, s, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg)
+            ya = x0 + ta * h
+            yb = x0 + tb * h
+            if tb == 1.0:
+                yb = x1
+            dy = yb - ya
+            if agg != AGG_PROBOR:
+                area += 0.5 * dy * (fa + fb)
+                moment += dy * (fa * (2.0 * ya + yb) + fb * (ya + 2.0 * yb)) / 6.0
+                if need_pieces:
+                    piece[4 * n_piece] = ya
+                    piece[4 * n_piece + 1] = fa
+                    piece[4 * n_piece + 2] = yb
+                    piece[4 * n_piece + 3] = fb
+                    n_piece += 1
+            else:
+                for g in range(n_gl):
+                    tg = ta + (tb - ta) * glx[g]
+                    fg = _agg_at(tg, s, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg)
+                    yg = x0 + tg * h
+                    area += dy * glw[g] * fg
+                    moment += dy * glw[g] * fg * yg
+                if need_pieces:
+                    fp = fa
+                    for g in range(1, PROBOR_SUBDIV + 1):
+                        tg = ta + (tb - ta) * g / PROBOR_SUBDIV
+                        fg = _agg_at(
+                            tg,
+                            s,
+                            o_nsets,
+                            segval0,
+                            fd,
+                            alpha,
+                            cset,
+                            act,
+                            n_act,
+                            imp,
+                            agg,
+                        )
+                        piece[4 * n_piece] = ya + dy * (g - 1) / PROBOR_SUBDIV
+                        piece[4 * n_piece + 1] = fp
+                        piece[4 * n_piece + 2] = ya + dy * g / PROBOR_SUBDIV
+                        piece[4 * n_piece + 3] = fg
+                        n_piece += 1
+                        fp = fg
+            ta = tb
+            fa = fb
+    if area <= 0.0:
+        return default
+    if defz == DF_CENTROID:
+        return moment / area  # centre of area
+    return _defuzz_pieces(piece, n_piece, defz, area, default)
+
+
+@numba.njit(cache=True)
+def _defuzz_pieces(piece, n_piece, defz, area, default):
+    """Bisector, mom, som, lom of a piecewise-linear set given as (ya, fa, yb, fb) pieces."""
+    if defz == DF_BISECTOR:
+        target = 0.5 * area
+        acc = 0.0
+        for p in range(n_piece):
+            ya = piece[4 * p]
+            fa = piece[4 * p + 1]
+            yb = piece[4 * p + 2]
+            fb = piece[4 * p + 3]
+            h = yb - ya
+            ap = 0.5 * h * (fa + fb)
+            if acc + ap >= target and ap > 0.0:
+                rem = target - acc
+                k = (fb - fa) / (2.0 * h)
+                # solve k s^2 + fa s = rem for s in [0, h] (stable form)
+                disc = fa * fa + 4.0 * k * rem
+                disc = disc if disc > 0.0 else 0.0
+                den = fa + math.sqrt(disc)
+                sx = 2.0 * rem / den if den > 0.0 else 0.0
+                return ya + (sx if sx < h else h)
+            acc += ap
+        return piece[4 * (n_piece - 1) + 2]
+    fmax = 0.0
+    for p in range(n_piece):
+        if piece[4 * p + 1] > fmax:
+            fmax = piece[4 * p + 1]
+        if piece[4 * p + 3] > fmax:
+            fmax = piece[4 * p + 3]
+    if fmax <= 0.0:
+        return default
+    tol = fmax * (1.0 - 1e-12)
+    som = math.inf
+    lom = -math.inf
+    length = 0.0
+    centre = 0.0
+    for p in range(n_piece):
+        ya = piece[4 * p]
+        yb = piece[4 * p + 2]
+        ina = piece[4 * p + 1] >= tol
+        inb = piece[4 * p + 3] >= tol
+        if ina:
+            som = min(som, ya)
+            lom = max(lom, ya)
+        if inb:
+            som = min(som, yb)
+            lom = max(lom, yb)
+        if ina and inb:
+            length += yb - ya
+            centre += (yb - ya) * 0.5 * (ya + yb)
+    if defz == DF_SOM:
+        return som
+    if defz == DF_LOM:
+        return lom
+    if length > 0.0:  # mean of maximum: centre of the set where the maximum is reached
+        return centre / length
+    return 0.5 * (som + lom)
+
+
+@numba.njit(cache=True)
+def evaluate_into(x, out, fd, ia, work):
+    """Evaluate the FIS packed in (fd, ia) at the rows of ``x`` into ``out``.
+
+    Returns 0 on success, -1 if the shapes do not match, or 1 + the index of the first row that
+    holds a non-finite input (nothing after it is written).
+    """
+    n_in = ia[H_N_IN]
+    n_out = ia[H_N_OUT]
+    n_rules = ia[H_N_RULES]
+    n = x.shape[0]
+    if x.shape[1] != n_in or out.size != n * n_out:
+        return -1
+    of = out.reshape(out.size)
+    n_mf = ia[H_N_MF]
+    k_max = ia[H_K_MAX]
+    w_deg = 0
+    w_fire = w_deg + n_mf
+    w_alpha = w_fire + n_rules
+    w_cset = w_alpha + k_max
+    w_act = w_cset + k_max
+    w_cand = w_act + k_max
+    w_piece = w_cand + ia[H_MAX_CAND]
+    w_samp = w_piece + 4 * ia[H_MAX_PIECES]
+    mf_start = ia[H_MF_START]
+    mf_kind = ia[H_MF_KIND]
+    mf_par = ia[H_F_MF_PAR]
+    in_range = ia[H_F_IN_RANGE]
+    ant = ia[H_ANT]
+    conn = ia[H_CONN]
+    wgt = ia[H_F_WEIGHT]
+    and_m = ia[H_AND]
+    or_m = ia[H_OR]
+    clip = ia[H_CLIP] == 1
+    for i in range(n):
+        for j in range(n_in):
+            v = x[i, j]
+            if not (v - v == 0.0):  # NaN or inf
+                return 1 + i
+        for j in range(n_in):
+            v = x[i, j]
+            if clip:
+                lo = fd[in_range + 2 * j]
+                hi = fd[in_range + 2 * j + 1]
+                v = lo if v < lo else (hi if v > hi else v)
+            for m in range(ia[mf_start + j], ia[mf_start + j + 1]):
+                p = mf_par + 4 * m
+                work[w_deg + m] = _mf(ia[mf_kind + m], fd[p], fd[p + 1], fd[p + 2], fd[p + 3], v)
+        for r in range(n_rules):
+            is_and = ia[conn + r] == 0
+            acc = 1.0 if is_and else 0.0
+            for j in range(n_in):
+                a = ia[ant + r * n_in + j]
+                if a == 0:
+                    continue
+                m = ia[mf_start + j] + (a if a > 0 else -a) - 1
+                d = work[w_deg + m]
+                if a < 0:
+                    d = 1.0 - d
+                if is_and:
+                    if and_m == AND_MIN:
+                        acc = acc if acc < d else d
+                    else:
+                        acc *= d
+                elif or_m == OR_MAX:
+                    acc = acc if acc > d else d
+                else:
+                    acc = acc + d - acc * d
+            work[w_fire + r] = acc * fd[wgt + r]
+        for o in range(n_out):
+            of[i * n_out + o] = _output(
+                o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire
+            )
+    return 0

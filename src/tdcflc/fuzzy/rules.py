@@ -1,0 +1,248 @@
+"""Fuzzy rules: a readable text DSL and MATLAB's index rows, parsed once at build time.
+
+Text form (keywords case-insensitive, names case-sensitive)::
+
+    if err is NB and derr is N then u is HIGH
+    if err is not Z or derr is P then u is LOW, v is VH with 0.5
+    if (err is PB) and (derr is P) then u is VL (0.8)
+
+A rule joins its clauses with one connective (all ``and`` or all ``or``), names each input at
+most once, and may negate a clause (``is not``). This is exactly what a MATLAB ``.fis`` rule row
+``i1 i2, o1 (w) : c`` can hold (negative index = ``not``, 0 = input not used), so every rule
+round-trips through a ``.fis`` file. The optional weight is in [0, 1] and multiplies the firing
+strength.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Literal
+
+from tdcflc.errors import LookupNameError, ParameterError
+from tdcflc.fuzzy.variables import InputVariable, OutputVariable
+
+Connective = Literal["and", "or"]
+
+_TOKEN = re.compile(r"\s*(\(|\)|,|[^\s(),]+)")
+_KEYWORDS = {"if", "then", "is", "not", "and", "or", "with"}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Rule:
+    """One Mamdani rule in index form.
+
+    Args:
+        antecedent: Per input, the 1-based set index; negative means ``not``; 0 = input unused.
+        consequent: Per output, the 1-based set index; 0 = output not concluded.
+        weight: Rule weight in [0, 1].
+        connective: ``"and"`` or ``"or"`` between the clauses.
+    """
+
+    antecedent: tuple[int, ...]
+    consequent: tuple[int, ...]
+    weight: float = 1.0
+    connective: Connective = "and"
+
+    def __post_init__(self) -> None:
+        w = float(self.weight)
+        if not (math.isfinite(w) and 0.0 <= w <= 1.0):
+            raise ParameterError(f"rule weight must be in [0, 1], got {self.weight!r}")
+        if self.connective not in ("and", "or"):
+            raise ParameterError(f"rule connective must be 'and' or 'or', got {self.connective!r}")
+        if not any(self.antecedent):
+            raise ParameterError(f"a rule needs at least one input clause, got {self.antecedent}")
+        if not any(self.consequent):
+            raise ParameterError(f"a rule needs at least one output clause, got {self.consequent}")
+        if any(c < 0 for c in self.consequent):
+            raise ParameterError(
+                f"negated consequents are not supported, got consequent {self.consequent}"
+            )
+        object.__setattr__(self, "weight", w)
+        object.__setattr__(self, "antecedent", tuple(int(a) for a in self.antecedent))
+        object.__setattr__(self, "consequent", tuple(int(c) for c in self.consequent))
+
+    def check(self, inputs: tuple[InputVariable, ...], outputs: tuple[OutputVariable, ...]) -> None:
+        """Check the indices against the variables (raises ParameterError)."""
+        if len(self.antecedent) != len(inputs) or len(self.consequent) != len(outputs):
+            raise ParameterError(
+                f"rule {self.to_row()} has {len(self.antecedent)} input and "
+                f"{len(self.consequent)} output indices; the FIS has {len(inputs)} inputs and "
+                f"{len(outputs)} outputs"
+            )
+        for idx, var in [
+            *zip(self.antecedent, inputs, strict=True),
+            *zip(self.consequent, outputs, strict=True),
+        ]:
+            if abs(idx) > len(var.sets):
+                raise ParameterError(
+                    f"rule {self.to_row()}: index {idx} for {var.name!r} is out of range; "
+                    f"valid: 1..{len(var.sets)} (negative = not, 0 = unused)"
+                )
+
+    def to_row(self) -> str:
+        """MATLAB ``.fis`` rule row, e.g. ``"1 1, 4 (1) : 1"``."""
+        ante = " ".join(str(a) for a in self.antecedent)
+        cons = " ".join(str(c) for c in self.consequent)
+        return f"{ante}, {cons} ({_num(self.weight)}) : {1 if self.connective == 'and' else 2}"
+
+    def to_text(self, inputs, outputs) -> str:
+        """The rule in the text DSL."""
+        clauses = []
+        for a, var in zip(self.antecedent, inputs, strict=True):
+            if a:
+                neg = "not " if a < 0 else ""
+                clauses.append(f"{var.name} is {neg}{var.sets[abs(a) - 1][0]}")
+        cons = [
+            f"{var.name} is {var.sets[c - 1][0]}"
+            for c, var in zip(self.consequent, outputs, strict=True)
+            if c
+        ]
+        text = f"if {f' {self.connective} '.join(clauses)} then {', '.join(cons)}"
+        return text if self.weight == 1.0 else f"{text} with {_num(self.weight)}"
+
+
+def _num(v: float) -> str:
+    return repr(float(v)) if v != int(v) else str(int(v))
+
+
+def _lookup_var(name, variables, kind, text):
+    names = [v.name for v in variables]
+    if name not in names:
+        raise LookupNameError(
+            f"rule {text!r}: unknown {kind} variable {name!r}; valid: {', '.join(names)}"
+        )
+    return names.index(name)
+
+
+def _lookup_set(set_name, var, text):
+    if set_name not in var.set_names:
+        raise LookupNameError(
+            f"rule {text!r}: {var.name!r} has no set {set_name!r}; "
+            f"valid: {', '.join(var.set_names)}"
+        )
+    return var.set_names.index(set_name) + 1
+
+
+def parse_rule(
+    text: str, inputs: tuple[InputVariable, ...], outputs: tuple[OutputVariable, ...]
+) -> Rule:
+    """Parse one rule of the text DSL against the given variables.
+
+    Raises:
+        ParameterError: bad syntax (the message says what was expected where).
+        LookupNameError: an unknown variable or set name (the message lists the valid ones).
+    """
+    toks = [t for t in _TOKEN.findall(text) if t not in ("(", ")")]
+    pos = 0
+
+    def expect(what: str) -> str:
+        nonlocal pos
+        if pos >= len(toks):
+            raise ParameterError(f"rule {text!r}: expected {what} at the end of the rule")
+        tok = toks[pos]
+        pos += 1
+        return tok
+
+    def keyword(word: str) -> None:
+        tok = expect(f"{word!r}")
+        if tok.lower() != word:
+            raise ParameterError(f"rule {text!r}: expected {word!r}, got {tok!r}")
+
+    def name(what: str) -> str:
+        tok = expect(what)
+        if tok.lower() in _KEYWORDS or tok == ",":
+            raise ParameterError(f"rule {text!r}: expected {what}, got keyword {tok!r}")
+        return tok
+
+    keyword("if")
+    antecedent = [0] * len(inputs)
+    connective: str | None = None
+    while True:
+        var_i = _lookup_var(name("an input variable name"), inputs, "input", text)
+        keyword("is")
+        negate = pos < len(toks) and toks[pos].lower() == "not"
+        pos += negate
+        idx = _lookup_set(name(f"a set of {inputs[var_i].name!r}"), inputs[var_i], text)
+        if antecedent[var_i]:
+            raise ParameterError(
+                f"rule {text!r}: input {inputs[var_i].name!r} appears twice; "
+                "a rule names each input at most once"
+            )
+        antecedent[var_i] = -idx if negate else idx
+        tok = expect("'and', 'or' or 'then'").lower()
+        if tok == "then":
+            break
+        if tok not in ("and", "or"):
+            raise ParameterError(f"rule {text!r}: expected 'and', 'or' or 'then', got {tok!r}")
+        if connective is not None and tok != connective:
+            raise ParameterError(
+                f"rule {text!r}: mixes 'and' and 'or'; one rule uses one connective "
+                "(split it into several rules)"
+            )
+        connective = tok
+    consequent = [0] * len(outputs)
+    weight = 1.0
+    while True:
+        var_o = _lookup_var(name("an output variable name"), outputs, "output", text)
+        keyword("is")
+        if pos < len(toks) and toks[pos].lower() == "not":
+            raise ParameterError(f"rule {text!r}: negated consequents are not supported")
+        if consequent[var_o]:
+            raise ParameterError(f"rule {text!r}: output {outputs[var_o].name!r} appears twice")
+        consequent[var_o] = _lookup_set(
+            name(f"a set of {outputs[var_o].name!r}"), outputs[var_o], text
+        )
+        if pos >= len(toks):
+            break
+        tok = toks[pos]
+        pos += 1
+        if tok in (",",) or tok.lower() == "and":
+            continue
+        try:
+            weight = float(toks[pos] if tok.lower() == "with" else tok)
+        except (ValueError, IndexError):
+            raise ParameterError(
+                f"rule {text!r}: expected ',', 'and', 'with WEIGHT' or '(WEIGHT)' after a "
+                f"consequent, got {tok!r}"
+            ) from None
+        pos += tok.lower() == "with"
+        if pos != len(toks):
+            raise ParameterError(f"rule {text!r}: unexpected {toks[pos]!r} after the weight")
+        break
+    return Rule(
+        antecedent=tuple(antecedent),
+        consequent=tuple(consequent),
+        weight=weight,
+        connective=connective or "and",  # type: ignore[arg-type]
+    )
+
+
+def parse_row(row: str, n_inputs: int, n_outputs: int) -> Rule:
+    """Parse a MATLAB rule row ``"i1 i2, o1 (w) : c"`` (c = 1 for and, 2 for or)."""
+    m = re.fullmatch(r"\s*([-\d\s]+),([-\d\s]+)\(\s*([^)]*)\)\s*:\s*(\d+)\s*", row)
+    if not m:
+        raise ParameterError(
+            f"rule row {row!r}: expected 'i1 ... i{n_inputs}, o1 ... o{n_outputs} (weight) : "
+            "connective', e.g. '1 1, 4 (1) : 1'"
+        )
+    try:
+        ante = tuple(int(t) for t in m.group(1).split())
+        cons = tuple(int(t) for t in m.group(2).split())
+        weight = float(m.group(3))
+    except ValueError:
+        raise ParameterError(f"rule row {row!r}: indices must be integers") from None
+    if len(ante) != n_inputs or len(cons) != n_outputs:
+        raise ParameterError(
+            f"rule row {row!r}: expected {n_inputs} input and {n_outputs} output indices, got "
+            f"{len(ante)} and {len(cons)}"
+        )
+    if m.group(4) not in ("1", "2"):
+        raise ParameterError(f"rule row {row!r}: connective must be 1 (and) or 2 (or)")
+    return Rule(
+        antecedent=ante,
+        consequent=cons,
+        weight=weight,
+        connective="and" if m.group(4) == "1" else "or",
+    )

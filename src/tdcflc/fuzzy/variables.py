@@ -1,0 +1,117 @@
+"""Linguistic variables: a name, a range and named fuzzy sets, in order (MATLAB indexes 1..n)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+from tdcflc.errors import LookupNameError, ParameterError
+from tdcflc.fuzzy.membership import MembershipFunction, make_mf
+
+SetsLike = Mapping[str, MembershipFunction] | Iterable[tuple[str, MembershipFunction]]
+
+
+def _check_name(what: str, name: str) -> str:
+    if not isinstance(name, str) or not name or any(ch.isspace() for ch in name) or "'" in name:
+        raise ParameterError(
+            f"{what} name must be a non-empty string without spaces or quotes, got {name!r}"
+        )
+    return name
+
+
+@dataclass(frozen=True, kw_only=True, init=False)
+class Variable:
+    """A linguistic variable.
+
+    Args:
+        name: Variable name (no spaces), e.g. ``"err"``.
+        range: ``(lo, hi)`` with lo < hi, in the variable's unit (dimensionless in the paper's FIS).
+        sets: ``{set name: membership function}`` or ``[(name, mf), ...]``, in MATLAB's order.
+    """
+
+    name: str
+    range: tuple[float, float]
+    sets: tuple[tuple[str, MembershipFunction], ...]
+
+    def __init__(self, *, name: str, range: tuple[float, float], sets: SetsLike) -> None:
+        kind = type(self).__name__
+        _check_name(kind, name)
+        lo, hi = (float(v) for v in range)
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ParameterError(f"{kind} {name!r}: range must be finite with lo < hi, got {range}")
+        items = list(sets.items()) if isinstance(sets, Mapping) else list(sets)
+        if not items:
+            raise ParameterError(f"{kind} {name!r}: needs at least one fuzzy set")
+        seen: set[str] = set()
+        clean = []
+        for set_name, mf in items:
+            _check_name(f"{kind} {name!r} set", set_name)
+            if set_name in seen:
+                raise ParameterError(f"{kind} {name!r}: set name {set_name!r} appears twice")
+            seen.add(set_name)
+            if not isinstance(mf, MembershipFunction):
+                raise ParameterError(
+                    f"{kind} {name!r}, set {set_name!r}: expected a membership function "
+                    f"(trimf(...), trapmf(...), ...), got {mf!r}"
+                )
+            # re-validate with a message that names the variable and the set
+            make_mf(mf.kind, mf.params, where=f"{kind.lower()} {name!r}, set {set_name!r}")
+            clean.append((set_name, mf))
+        object.__setattr__(self, "name", name)
+        object.__setattr__(self, "range", (lo, hi))
+        object.__setattr__(self, "sets", tuple(clean))
+
+    @property
+    def set_names(self) -> tuple[str, ...]:
+        return tuple(n for n, _ in self.sets)
+
+    def index(self, set_name: str) -> int:
+        """0-based index of ``set_name``; an unknown name raises an error listing the valid ones."""
+        names = self.set_names
+        if set_name not in names:
+            raise LookupNameError(
+                f"{type(self).__name__.lower()} {self.name!r} has no set {set_name!r}; "
+                f"valid: {', '.join(names)}"
+            )
+        return names.index(set_name)
+
+    def mf(self, set_name: str) -> MembershipFunction:
+        return self.sets[self.index(set_name)][1]
+
+
+class InputVariable(Variable):
+    """An input (antecedent) variable. Values outside ``range`` are clipped by the engine."""
+
+
+@dataclass(frozen=True, kw_only=True, init=False)
+class OutputVariable(Variable):
+    """An output (consequent) variable.
+
+    Args:
+        default: Output when no rule fires (or the aggregated set has zero area).
+            ``None`` (default) means the middle of ``range``, MATLAB's convention.
+    """
+
+    default: float | None = None
+
+    def __init__(
+        self,
+        *,
+        name: str,
+        range: tuple[float, float],
+        sets: SetsLike,
+        default: float | None = None,
+    ) -> None:
+        super().__init__(name=name, range=range, sets=sets)
+        if default is not None and not math.isfinite(float(default)):
+            raise ParameterError(
+                f"output {name!r}: default must be finite or None, got {default!r}"
+            )
+        object.__setattr__(self, "default", None if default is None else float(default))
+
+    @property
+    def default_value(self) -> float:
+        """The no-rule-fired output: ``default``, or the range midpoint."""
+        lo, hi = self.range
+        return 0.5 * (lo + hi) if self.default is None else self.default
