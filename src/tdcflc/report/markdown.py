@@ -386,6 +386,42 @@ def _setting(
     return out
 
 
+def _overview(exp_name: str, settings: Mapping[str, Any], key_joints: Sequence[str]) -> list[str]:
+    """Settings x controllers: the RMS error [deg] of the experiment's first key joint."""
+    ctrls: list[str] = []
+    joints: list[str] = []
+    for st in settings.values():
+        cs = _mapping(_mapping(st, exp_name).get("controllers"), f"{exp_name}.controllers")
+        ctrls += [c for c in cs if c not in ctrls]
+        joints += [j for j in _joints_of(cs) if j not in joints]
+    shown = [j for j in key_joints if j in joints] or joints
+    if not ctrls or not shown:
+        return []
+    joint = shown[0]
+    order = _ordered(ctrls, CONTROLLERS)
+    rows = []
+    for set_name, st in settings.items():
+        cs = _mapping(st.get("controllers"), f"{exp_name}.{set_name}.controllers")
+        row = [_code(set_name)]
+        for ctrl in order:
+            c = cs.get(ctrl)
+            if not isinstance(c, Mapping):
+                row.append("not run")
+                continue
+            m = _mapping(c.get("joints"), "joints").get(joint)
+            cell = _stat(m.get("rms_error_deg"), digits=3) if isinstance(m, Mapping) else _DASH
+            bad = int(c.get("n_fell") or 0) + int(c.get("n_diverged") or 0)
+            if bad:
+                cell += f" ({bad}/{c.get('n_runs', '?')} failed)"
+            row.append(cell)
+        rows.append(row)
+    return [
+        f"RMS error [deg] of `{joint}` per setting and controller (failed runs excluded):",
+        "",
+        *_table(["setting", *map(_code, order)], rows),
+    ]
+
+
 def _experiments(results: Mapping[str, Any], key_joints: Mapping[str, Sequence[str]]) -> list[str]:
     experiments = _mapping(results.get("experiments"), "experiments")
     out = ["## Results per experiment", ""]
@@ -421,6 +457,8 @@ def _experiments(results: Mapping[str, Any], key_joints: Mapping[str, Sequence[s
         if not settings:
             out += ["No setting of this experiment was run.", ""]
         keys = key_joints.get(exp_name, ())
+        if len(settings) > 1:
+            out += _overview(exp_name, settings, keys)
         for set_name, st in settings.items():
             out += _setting(exp_name, set_name, _mapping(st, f"{exp_name}.{set_name}"), keys)
     return out

@@ -24,8 +24,6 @@ from tdcflc.errors import ParameterError, RenderingUnavailableError, check_posit
 from tdcflc.report.rundir import atomic_write_with
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
-RENDER_CHUNK = 120
-"""Frames rendered per call of ``render_frames`` while streaming a video (bounds memory)."""
 
 
 class MediaResult(NamedTuple):
@@ -335,7 +333,7 @@ def render_video(
     """Render the run at ``fps`` frames per second of simulated time and write a video.
 
     ``qpos_T`` (T, nq) is sampled every ``sample_period_s`` [s] (default ``model.opt.timestep``);
-    the sample nearest each frame time is rendered, in chunks of :data:`RENDER_CHUNK` frames.
+    the sample nearest each frame time is rendered, one frame at a time (memory stays small).
     Returns ``MediaResult(path, message)``: the path actually written (.mp4, or .gif when mp4
     cannot be written), or None with the reason when rendering is unavailable.
     """
@@ -352,13 +350,9 @@ def render_video(
     idx = _frame_indices(q.shape[0], dt, fps)
     from tdcflc.robot.render import render_frames
 
-    def frames() -> Iterator[np.ndarray]:
-        for k in range(0, idx.size, RENDER_CHUNK):
-            chunk = q[idx[k : k + RENDER_CHUNK]]
-            yield from render_frames(model, chunk, camera=camera, width=width, height=height)
-
+    frames = render_frames(model, q[idx], camera=camera, width=width, height=height)
     try:
-        path = write_video(frames(), out, fps, progress=progress, total=int(idx.size))
+        path = write_video(frames, out, fps, progress=progress, total=int(idx.size))
     except RenderingUnavailableError as exc:
         return MediaResult(None, f"rendering unavailable, video not written: {exc}")
     note = "" if path.suffix == Path(out).suffix else " (mp4 could not be written; GIF instead)"

@@ -1,0 +1,153 @@
+"""Figures: the plotted data is the data given, axes carry units, files are 150 dpi PNGs."""
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+from PIL import Image
+
+from tdcflc.errors import ParameterError
+from tdcflc.report import figures as F
+
+T = np.arange(0.0, 0.6, 0.001)  # 600 samples at 1 kHz
+
+
+def _lines(ax):
+    return {ln.get_label(): ln for ln in ax.get_lines()}
+
+
+def _all_labels(fig):
+    labels = []
+    for ax in fig.axes:
+        labels += [ax.get_xlabel(), ax.get_ylabel()]
+    return [lab for lab in labels if lab]
+
+
+def _has_unit(label):
+    return "[" in label and label.endswith("]")
+
+
+def test_disturbance_total_is_the_sum_and_noise_is_a_staircase(tmp_path):
+    rng = np.random.default_rng(3)
+    coulomb = 3.0 * np.sign(np.sin(2 * np.pi * T))
+    viscous = 0.05 * np.cos(T)
+    noise = np.repeat(rng.normal(0.0, 1.0, T.size // 5), 5)  # held for 5 samples
+    fig = F.disturbance_figure(
+        T, coulomb, viscous, noise, noise_hold_s=0.005, out=tmp_path / "d.png"
+    )
+    assert isinstance(fig, Figure) and len(fig.axes) == 3
+    total = fig.axes[1].get_lines()[0].get_ydata()
+    np.testing.assert_allclose(total, coulomb + viscous + noise, rtol=0, atol=1e-12)
+    zoom = fig.axes[2].get_lines()[0]
+    assert zoom.get_drawstyle() == "steps-post"
+    assert np.all(zoom.get_xdata() <= T[0] + 0.05 + 1e-12)
+    assert "T_s = 5 ms" in fig.axes[2].get_title()
+    assert all(_has_unit(lab) for lab in _all_labels(fig))
+    with Image.open(tmp_path / "d.png") as im:
+        assert im.format == "PNG"
+        assert np.allclose(im.info["dpi"], (150, 150), atol=0.5)
+
+
+def test_disturbance_given_total_is_plotted_as_is():
+    z = np.zeros(T.size)
+    total = np.linspace(-1, 1, T.size)
+    fig = F.disturbance_figure(T, z, z, z, total)
+    np.testing.assert_array_equal(fig.axes[1].get_lines()[0].get_ydata(), total)
+
+
+def test_response_error_and_degree_axis():
+    q_ref = 0.3 * np.sin(2 * np.pi * T)
+    q = q_ref - 0.01  # constant error of 0.01 rad
+    fig = F.response_figure(T, q_ref, q, "tdc-flc")
+    ax_q, ax_e = fig.axes[0], fig.axes[1]
+    np.testing.assert_allclose(ax_e.get_lines()[0].get_ydata(), 0.01, atol=1e-15)
+    assert "RMS error 0.01 rad (0.573 deg)" in ax_q.get_title()
+    # the secondary axis converts rad to deg: 1 rad -> 57.2958 deg
+    sec = ax_q.child_axes
+    assert len(sec) == 1 and len(ax_e.child_axes) == 1
+    assert sec[0].get_ylabel() == "angle [deg]"
+    fig.canvas.draw()
+    lo, hi = ax_q.get_ylim()
+    np.testing.assert_allclose(sec[0].get_ylim(), (np.rad2deg(lo), np.rad2deg(hi)), rtol=1e-9)
+    assert all(_has_unit(lab) for lab in _all_labels(fig))
+    assert ax_e.child_axes[0].get_ylabel() == "error [deg]"
+
+
+def test_torque_legend_quotes_rms_and_total_variation():
+    tau_a = np.where(np.arange(T.size) % 2 == 0, 1.0, -1.0)  # TV = 2 per step, RMS = 1
+    tau_b = np.full(T.size, 0.5)  # TV = 0, RMS 0.5
+    fig = F.torque_figure(T, {"tdc": tau_a, "tdc-flc": tau_b}, torque_limit_nm=2.5)
+    labels = list(_lines(fig.axes[0]))
+    assert f"tdc (RMS 1 N m, TV {2 * (T.size - 1):.3g} N m)" in labels
+    assert "tdc-flc (RMS 0.5 N m, TV 0 N m)" in labels
+    assert F.total_variation(tau_a) == pytest.approx(2.0 * (T.size - 1))
+
+
+def test_zmp_cop_with_gaps_and_polygons(tmp_path):
+    zmp = np.c_[0.05 * T, 0.01 * np.sin(T)]
+    cop = zmp + 0.001
+    cop[100:120] = np.nan  # no contact
+    support = np.array(["double"] * 100 + ["left"] * 400 + ["double"] * 100)
+    foot = [[-0.05, -0.03], [0.05, -0.03], [0.05, 0.03], [-0.05, 0.03]]
+    fig = F.zmp_cop_figure(T, zmp, cop, support, {"left": foot}, out=tmp_path / "z.png")
+    top = fig.axes[0]
+    np.testing.assert_array_equal(_lines(top)["planned ZMP"].get_xydata(), zmp)
+    assert all(_has_unit(lab) for lab in _all_labels(fig))
+    assert (tmp_path / "z.png").stat().st_size > 1000
+    with pytest.raises(ParameterError, match="unknown phases"):
+        F.zmp_cop_figure(T, zmp, cop, np.array(["flying"] * T.size))
+    with pytest.raises(ParameterError, match="zmp_xy"):
+        F.zmp_cop_figure(T, zmp[:, :1], cop, support)
+
+
+def test_convergence_uses_log_scale_for_positive_costs():
+    fig = F.convergence_figure({"seed 0": [10.0, 3.0, 1.0], "seed 1": [8.0, 8.0, 2.0]})
+    assert fig.axes[0].get_yscale() == "log"
+    assert fig.axes[0].get_lines()[1].get_label() == "seed 1 (final 2)"
+    fig = F.convergence_figure({"pso": [1.0, 0.0, -1.0]})
+    assert fig.axes[0].get_yscale() == "linear"
+
+
+def test_double_support_rms_is_over_double_support_samples_only():
+    n = T.size
+    support = np.array(["double"] * 200 + ["left"] * (n - 200))
+    left = np.zeros((n, 6))
+    left[:200, 1] = 2.0  # 2 N m during double support
+    left[200:, 1] = 10.0  # large outside: must not enter the double-support RMS
+    right = -left
+    names = ["hip_yaw", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"]
+    fig = F.double_support_torques_figure(T, left, right, support, names)
+    titles = [ax.get_title() for ax in fig.axes]
+    assert "hip_roll: double-support RMS L 2, R 2 N m" in titles
+    with pytest.raises(ParameterError, match="tau_right_leg"):
+        F.double_support_torques_figure(T, left, right[:, :5], support, names)
+
+
+def test_joint_errors_bars_heights_and_gaps():
+    errors = {"tdc": {"a": (1.0, 0.1), "b": (2.0, 0.2)}, "tdc-flc": {"a": (0.5, 0.05)}}
+    fig = F.joint_errors_figure(errors)
+    ax = fig.axes[0]
+    heights = [p.get_height() for p in ax.patches]
+    assert heights[:2] == [1.0, 2.0] and heights[2] == 0.5 and np.isnan(heights[3])
+    assert ax.get_ylabel() == "RMS position error [deg]"
+    with pytest.raises(ParameterError, match="std>=0"):
+        F.joint_errors_figure({"tdc": {"a": (1.0, -1.0)}})
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        ((T, np.zeros(5), np.zeros(5), "tdc"), "q_ref"),
+        ((T[::-1], np.zeros(T.size), np.zeros(T.size), "tdc"), "increasing"),
+        ((T, np.full(T.size, np.nan), np.zeros(T.size), "tdc"), "non-finite"),
+    ],
+)
+def test_response_bad_input(args, match):
+    with pytest.raises(ParameterError, match=match):
+        F.response_figure(*args)
+
+
+def test_empty_dicts_are_refused():
+    with pytest.raises(ParameterError, match="taus"):
+        F.torque_figure(T, {})
+    with pytest.raises(ParameterError, match="history"):
+        F.convergence_figure({})
