@@ -1,9 +1,7 @@
 """Headless rendering of the humanoid: backend choice and frames.
 
-The backend is ``MUJOCO_GL`` if it is set, else ``egl``, then ``osmesa``. MuJoCo reads
-``MUJOCO_GL`` when ``mujoco`` is first imported, so the choice can only be made before that; if
-``mujoco`` was imported already, the backend it picked is used as it is. When no backend can
-start, :class:`RenderingUnavailableError` says what to install; nothing else is raised.
+The backend is ``MUJOCO_GL`` if it is set, else ``egl``, then ``osmesa``. When no backend can
+start, :class:`RenderingUnavailableError` says what to install; no other GL error escapes.
 """
 
 from __future__ import annotations
@@ -23,40 +21,55 @@ _INSTALL_HINT = (
 )
 
 
-def _try_context(width: int, height: int):
+_SELECTED: list[str] = []
+
+
+def _try_context() -> None:
     import mujoco
 
     m = mujoco.MjModel.from_xml_string(
-        f'<mujoco><visual><global offwidth="{width}" offheight="{height}"/></visual>'
-        '<worldbody><geom type="sphere" size="0.1"/></worldbody></mujoco>'
+        '<mujoco><worldbody><geom type="sphere" size="0.1"/></worldbody></mujoco>'
     )
     r = mujoco.Renderer(m, height=8, width=8)
     r.close()
 
 
 def select_backend() -> str:
-    """Set up a headless GL backend; return its name or raise RenderingUnavailableError."""
-    import sys
+    """Start a headless GL backend once per process; return its name.
 
-    if "mujoco" in sys.modules and "MUJOCO_GL" not in os.environ:
-        candidates: tuple[str, ...] = ("(already imported)",)
-    elif "MUJOCO_GL" in os.environ:
-        candidates = (os.environ["MUJOCO_GL"],)
-    else:
-        candidates = BACKENDS
+    ``MUJOCO_GL`` set: that backend only. Not set: EGL, then OSMesa (installed as the context
+    class MuJoCo's Renderer uses, so it works even when ``mujoco`` was imported before).
+    Raises RenderingUnavailableError, saying what to install, if none starts.
+    """
+    if _SELECTED:
+        return _SELECTED[0]
+    import mujoco  # noqa: F401  (reads MUJOCO_GL)
+    from mujoco.rendering.classic import gl_context
+
     errors = []
-    for name in candidates:
-        if not name.startswith("("):
-            os.environ["MUJOCO_GL"] = name
-            if name == "osmesa":
-                os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+    user = os.environ.get("MUJOCO_GL", "").strip()
+    if user:
         try:
-            _try_context(8, 8)
-            return os.environ.get("MUJOCO_GL", name)
+            _try_context()
         except Exception as exc:
-            errors.append(f"{name}: {type(exc).__name__}: {exc}")
-            if "mujoco" in sys.modules:
-                break  # the GL platform is fixed once mujoco is imported; retrying is pointless
+            errors.append(f"MUJOCO_GL={user}: {type(exc).__name__}: {exc}")
+        else:
+            _SELECTED.append(user)
+            return user
+    else:
+        for name in BACKENDS:
+            try:
+                if name == "egl":
+                    from mujoco.egl import GLContext
+                else:
+                    from mujoco.osmesa import GLContext
+                gl_context.GLContext = GLContext
+                _try_context()
+            except Exception as exc:
+                errors.append(f"{name}: {type(exc).__name__}: {exc}")
+            else:
+                _SELECTED.append(name)
+                return name
     raise RenderingUnavailableError(
         "no headless rendering backend could start (" + "; ".join(errors) + "); " + _INSTALL_HINT
     )

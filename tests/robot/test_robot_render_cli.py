@@ -1,0 +1,94 @@
+"""Headless rendering and the ``tdcflc model`` commands."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tdcflc.cli import main
+from tdcflc.errors import LookupNameError, RenderingUnavailableError
+from tdcflc.robot import build_model, key_qpos
+
+
+def _render_or_skip(fn):
+    try:
+        return fn()
+    except RenderingUnavailableError as exc:  # pragma: no cover - depends on the machine
+        pytest.skip(str(exc))
+
+
+def test_render_pose_and_frames():
+    from tdcflc.robot.render import render_frames, render_pose
+
+    m = build_model()
+    q = key_qpos(m)
+    img = _render_or_skip(lambda: render_pose(m, q, camera="side", width=64, height=48))
+    assert img.shape == (48, 64, 3) and img.dtype == np.uint8
+    assert img.std() > 5  # not a blank frame
+    q2 = q.copy()
+    q2[0] += 0.3  # the robot moves; the fixed side camera sees it move
+    frames = list(render_frames(m, np.stack([q, q2]), camera="side", width=64, height=48))
+    assert len(frames) == 2 and np.abs(frames[0].astype(int) - frames[1]).sum() > 0
+    with pytest.raises(LookupNameError, match="track"):
+        render_pose(m, q, camera="top")
+
+
+def test_no_backend_gives_a_clear_error():
+    code = (
+        "from tdcflc.robot import build_model, key_qpos\n"
+        "from tdcflc.robot.render import render_pose\n"
+        "from tdcflc.errors import RenderingUnavailableError\n"
+        "m = build_model()\n"
+        "try:\n"
+        "    render_pose(m, key_qpos(m), width=32, height=32)\n"
+        "except RenderingUnavailableError as e:\n"
+        "    print('CLEAR', e)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    env["MUJOCO_GL"] = "glfw"  # cannot start without a display
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 0, out.stderr
+    assert "CLEAR" in out.stdout and "libosmesa6" in out.stdout
+
+
+def test_cli_export_info(tmp_path, capsys):
+    path = tmp_path / "darwin.xml"
+    assert main(["model", "export", str(path)]) == 0
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_path(str(path))
+    assert m.nu == 24
+    assert main(["model", "export", str(path)]) == 1  # refuses to overwrite
+    assert "--force" in capsys.readouterr().err
+    assert main(["model", "export", str(path), "--force", "--no-torque-limit"]) == 0
+    assert not mujoco.MjModel.from_xml_path(str(path)).actuator_ctrllimited.any()
+    assert main(["model", "info"]) == 0
+    out = capsys.readouterr().out
+    assert "2.925" in out and "l_ankle_pitch" in out and "0.4567" in out
+
+
+def test_cli_render(tmp_path):
+    out = tmp_path / "pose.png"
+    rc = _render_or_skip(
+        lambda: main(
+            [
+                "model",
+                "render",
+                "--out",
+                str(out),
+                "--width",
+                "64",
+                "--height",
+                "48",
+                "--camera",
+                "front",
+            ]
+        )
+    )
+    assert rc == 0 and out.stat().st_size > 100
