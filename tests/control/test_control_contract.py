@@ -1,0 +1,213 @@
+"""Contract tests over the registry: every controller and correction is deterministic under a
+seed, gives finite output, gives the same result for scalar and per-joint gains, and rejects
+bad parameters before anything runs."""
+
+import numpy as np
+import pytest
+
+from tdcflc.control import (
+    CONTROLLER_NAMES,
+    PD,
+    TDC,
+    ComputedTorque,
+    CorrectionDesign,
+    FuzzyCorrection,
+    LinearCorrection,
+    TerminalSlidingCorrection,
+    make_controller,
+)
+from tdcflc.control.plant import JointPlant, ankle_like_reference, paper_ankle, simulate
+from tdcflc.errors import LookupNameError, ParameterError
+
+pytest.importorskip("tdcflc.fuzzy")
+
+N = 3
+
+
+def _drive(ctrl, seed, steps=300):
+    """Feed the controller a seeded random state sequence; return all outputs (copies)."""
+    rng = np.random.default_rng(seed)
+    n = ctrl.n
+    ctrl.reset(np.zeros(n), np.zeros(n))
+    outs = []
+    q, qd = np.zeros(n), np.zeros(n)
+    for k in range(steps):
+        q_ref = np.full(n, 0.1 * np.sin(0.01 * k))
+        qd = qd + rng.normal(0.0, 0.01, n)
+        q = q + 1e-3 * qd
+        outs.append(ctrl.torque(q, qd, q_ref, np.zeros(n), np.zeros(n), None).copy())
+    return np.array(outs)
+
+
+@pytest.mark.parametrize("name", CONTROLLER_NAMES)
+def test_registry_controllers_are_deterministic_finite_and_scalar_equals_vector(name):
+    mbar_vec = np.array([0.05, 0.05, 0.05])
+    a = make_controller(name, N, mbar=0.05, dt=1e-3, torque_limit=5.0)
+    b = make_controller(
+        name,
+        N,
+        mbar=mbar_vec,
+        dt=1e-3,
+        kp=np.full(N, 100.0),
+        kd=np.full(N, 20.0),
+        torque_limit=np.full(N, 5.0),
+    )
+    out_a1, out_a2, out_b = _drive(a, 7), _drive(a, 7), _drive(b, 7)
+    assert np.all(np.isfinite(out_a1)) and np.max(np.abs(out_a1)) <= 5.0
+    np.testing.assert_array_equal(out_a1, out_a2)
+    np.testing.assert_array_equal(out_a1, out_b)
+    assert a.s.shape == (N,) and np.all(np.isfinite(a.s))
+    assert a.last_correction.shape == (N,)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda g: None,
+        lambda g: LinearCorrection(g * 30.0),
+        lambda g: TerminalSlidingCorrection(g * 5.0, g * 0.5),
+    ],
+    ids=["none", "ivf", "tsm"],
+)
+@pytest.mark.parametrize("accel", ["velocity", "position"])
+def test_tdc_options_scalar_equals_vector(make, accel):
+    kw = dict(accel=accel, accel_filter_hz=200.0, leak_hz=1.0)
+    a = TDC(0.05, 100.0, 20.0, 1e-3, correction=make(1.0), n=N, **kw)
+    b = TDC(np.full(N, 0.05), 100.0, np.full(N, 20.0), 1e-3, correction=make(np.ones(N)), **kw)
+    np.testing.assert_array_equal(_drive(a, 3), _drive(b, 3))
+
+
+def test_fuzzy_correction_scalar_equals_vector():
+    from tdcflc.fuzzy import paper_fis
+
+    fis = paper_fis("sign-consistent")
+    a = TDC(
+        0.05,
+        100,
+        20,
+        1e-3,
+        n=N,
+        correction=FuzzyCorrection(fis, 2.0, s_scale=0.02, ds_scale=0.002, u_scale=1.0),
+    )
+    b = TDC(
+        0.05,
+        100,
+        20,
+        1e-3,
+        n=N,
+        correction=FuzzyCorrection(
+            fis, np.full(N, 2.0), s_scale=np.full(N, 0.02), ds_scale=0.002, u_scale=np.ones(N)
+        ),
+    )
+    out = _drive(a, 5)
+    np.testing.assert_array_equal(out, _drive(b, 5))
+    assert np.any(a.last_correction != 0.0)
+
+
+@pytest.mark.parametrize("name", CONTROLLER_NAMES)
+def test_plant_runs_are_deterministic_under_a_seed(name):
+    ref = ankle_like_reference(0.5)
+    runs = [
+        simulate(
+            paper_ankle(0.05),
+            make_controller(name, 1, mbar=0.05, dt=1e-3),
+            ref,
+            rng=np.random.default_rng(11),
+        )
+        for _ in range(2)
+    ]
+    np.testing.assert_array_equal(runs[0].q, runs[1].q)
+    np.testing.assert_array_equal(runs[0].tau_applied, runs[1].tau_applied)
+    other = simulate(
+        paper_ankle(0.05),
+        make_controller(name, 1, mbar=0.05, dt=1e-3),
+        ref,
+        rng=np.random.default_rng(12),
+    )
+    assert not np.array_equal(runs[0].q, other.q)  # the noise really comes from the seed
+    assert all(np.isfinite(v) for v in runs[0].metrics.values() if isinstance(v, float))
+
+
+def test_computed_torque_cancels_a_known_model():
+    # Pure inertia + gravity-like bias: with the exact model, q'' = u exactly.
+    inertia = np.diag([0.05, 0.2])
+
+    def dynamics(q, qd):
+        return inertia, np.array([1.0, -0.5])
+
+    ct = ComputedTorque(100.0, 20.0, dynamics, n=2)
+    q = np.array([0.1, -0.2])
+    qd = np.array([0.0, 0.3])
+    tau = ct.torque(q, qd, np.zeros(2), np.zeros(2), np.array([1.0, 2.0]))
+    u = np.array([1.0, 2.0]) + 20.0 * (-qd) + 100.0 * (-q)
+    np.testing.assert_allclose(tau, inertia @ u + np.array([1.0, -0.5]))
+
+
+def test_pd_law():
+    pd = PD([10.0, 20.0], 0.5, torque_limit=1.0)
+    tau = pd.torque(
+        np.array([0.0, 0.0]), np.array([1.0, 0.0]), np.array([0.01, 1.0]), np.zeros(2), np.zeros(2)
+    )
+    np.testing.assert_allclose(tau, [10 * 0.01 - 0.5, 1.0])
+    pd_reg = make_controller("pd", 1, mbar=0.02, dt=1e-3)
+    assert pd_reg.kp[0] == pytest.approx(2.0) and pd_reg.kd[0] == pytest.approx(0.4)
+
+
+BAD = [
+    (lambda: TDC(-1.0, 100, 20, 1e-3), "mbar"),
+    (lambda: TDC(0.0, 100, 20, 1e-3), "mbar"),
+    (lambda: TDC(0.05, -100, 20, 1e-3), "kp"),
+    (lambda: TDC(0.05, 100, -1, 1e-3), "kd"),
+    (lambda: TDC(0.05, 100, 20, 0.0), "dt"),
+    (lambda: TDC(0.05, 100, 20, -1e-3), "dt"),
+    (lambda: TDC(np.ones(3), np.ones(2), 20, 1e-3), "kp"),
+    (lambda: TDC(np.ones((2, 2)), 100, 20, 1e-3), "mbar"),
+    (lambda: TDC(0.05, 100, 20, 1e-3, accel="jerk"), "accel"),
+    (lambda: TDC(0.05, 100, 20, 1e-3, accel_filter_hz=0.0), "accel_filter_hz"),
+    (lambda: TDC(0.05, 100, 20, 1e-3, leak_hz=-1.0), "leak_hz"),
+    (lambda: TDC(0.05, 100, 20, 1e-3, torque_limit=0.0), "torque_limit"),
+    (lambda: TDC(0.05, 100, 20, 1e-3, correction=object()), "correction"),
+    (lambda: TDC(0.05, 100, 20, 1e-3, correction=LinearCorrection([1.0, 2.0]), n=3), "gain"),
+    (lambda: LinearCorrection(-1.0), "gain"),
+    (lambda: TerminalSlidingCorrection(1.0, 1.0), "power"),
+    (lambda: TerminalSlidingCorrection(1.0, 0.0), "power"),
+    (lambda: PD(float("nan"), 1.0), "kp"),
+    (lambda: PD(1.0, 1.0, n=0), "n"),
+    (lambda: ComputedTorque(1.0, 1.0, dynamics=None), "dynamics"),
+    (lambda: FuzzyCorrection(object(), s_scale=1, ds_scale=1, u_scale=1), "evaluator"),
+    (lambda: make_controller("tdc", 2, mbar=[0.1, 0.1, 0.1], dt=1e-3), "mbar"),
+    (lambda: CorrectionDesign(flc_s_scale=0.0), "flc_s_scale"),
+    (lambda: CorrectionDesign(tsm_power=1.5), "tsm_power"),
+    (lambda: JointPlant(inertia=0.0), "inertia"),
+    (lambda: JointPlant(inertia=1.0, substeps=0), "substeps"),
+    (lambda: JointPlant(inertia=1.0, noise_ts=0.0), "noise_ts"),
+]
+
+
+@pytest.mark.parametrize(("call", "match"), BAD)
+def test_bad_parameters_raise_before_running(call, match):
+    with pytest.raises(ParameterError, match=match):
+        call()
+
+
+def test_unknown_controller_lists_the_names():
+    with pytest.raises(LookupNameError, match="tdc-flc-paper"):
+        make_controller("tdc-fuzzy", 1, mbar=1.0, dt=1e-3)
+
+
+def test_wrong_call_shapes_raise():
+    ctrl = make_controller("tdc-flc", 3, mbar=0.05, dt=1e-3)
+    z = np.zeros(3)
+    with pytest.raises(ParameterError, match="q_ref"):
+        ctrl.torque(z, z, np.zeros(2), z, z)
+    with pytest.raises(ParameterError, match="tau_applied"):
+        ctrl.torque(z, z, z, z, z, np.zeros(4))
+    with pytest.raises(ParameterError, match="q"):
+        ctrl.reset(np.zeros(2), z)
+    with pytest.raises(ParameterError, match="rng"):
+        simulate(
+            paper_ankle(0.05),
+            make_controller("tdc", 1, mbar=0.05, dt=1e-3),
+            ankle_like_reference(0.1),
+            rng=0,
+        )
