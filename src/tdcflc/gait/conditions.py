@@ -1,0 +1,108 @@
+"""Measure the walking and cost conditions on a trajectory file, independently of the planner:
+forward kinematics of the stored joint angles and base pose (nothing from the parameterization).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tdcflc.gait.fk import leg_fk, leg_points
+from tdcflc.gait.support import convex_hull, halfplanes, signed_distance, sole_corners
+from tdcflc.gait.trajectory import Trajectory
+from tdcflc.gait.walking import LEG_INDEX
+from tdcflc.robot.joints import UPPER_BODY, joint_indices
+
+
+def quat_to_rot(quat_wxyz: np.ndarray) -> np.ndarray:
+    """Rotation matrices (T, 3, 3) of unit quaternions (T, 4), w-x-y-z."""
+    w, x, y, z = np.moveaxis(np.asarray(quat_wxyz, dtype=float), -1, 0)
+    return np.stack(
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+         2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+         2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1,
+    ).reshape((*w.shape, 3, 3))  # fmt: skip
+
+
+def feet_in_world(traj: Trajectory) -> dict[str, dict[str, np.ndarray]]:
+    """Hip, ankle, sole-centre positions (T, 3) and foot rotations (T, 3, 3) in the world."""
+    rb = quat_to_rot(traj.base_quat)
+    out = {}
+    for side in ("left", "right"):
+        q = traj.q[:, LEG_INDEX[side]]
+        pts = leg_points(q, side)
+        _, r_ankle = leg_fk(q, side)
+        w = {k: traj.base_pos + np.einsum("tij,tj->ti", rb, v) for k, v in pts.items()}
+        w["rot"] = rb @ r_ankle
+        out[side] = w
+    return out
+
+
+def zmp_margin(traj: Trajectory) -> np.ndarray:
+    """Signed distance (T,) of the stored ZMP to the support polygon of the FK feet [m]."""
+    feet = feet_in_world(traj)
+    n = len(traj)
+    normals = np.empty((n, 8, 2))
+    offsets = np.empty((n, 8))
+    cache: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+    for k in range(n):
+        sup = str(traj.support[k])
+        sides = ("left", "right") if sup == "double" else (sup,)
+        key = (sup, *(tuple(np.round(feet[s]["sole"][k, :2], 6)) for s in sides))
+        if key not in cache:
+            corners = np.vstack([sole_corners(feet[s]["sole"][k, :2]) for s in sides])
+            cache[key] = halfplanes(convex_hull(corners))
+        normals[k], offsets[k] = cache[key]
+    return signed_distance(traj.zmp, normals, offsets)
+
+
+def walking_conditions(traj: Trajectory) -> dict[str, float | bool]:
+    """The four walking conditions and the knee / ZMP cost conditions, measured."""
+    rb = quat_to_rot(traj.base_quat)
+    pitch = np.rad2deg(np.arctan2(rb[:, 0, 2], rb[:, 2, 2]))
+    roll = np.rad2deg(np.arcsin(np.clip(rb[:, 2, 1], -1, 1)))
+    lean = float(traj.meta.get("params", {}).get("lean_deg", np.median(pitch)))
+    feet = feet_in_world(traj)
+
+    def coronal(s: str) -> np.ndarray:
+        d = feet[s]["ankle"] - feet[s]["hip"]
+        return np.rad2deg(np.arctan2(d[:, 1], -d[:, 2]))
+
+    tilt = {  # angle between the sole normal and the vertical
+        s: np.rad2deg(np.arctan2(np.hypot(r[:, 0, 2], r[:, 1, 2]), r[:, 2, 2]))
+        for s, r in ((s, feet[s]["rot"]) for s in feet)
+    }
+    sole_z = {}
+    for s in feet:  # lowest corner of each sole (the foot is a flat box)
+        corners = sole_corners(np.zeros(2)) @ np.eye(2)
+        c3 = np.column_stack([corners, np.zeros(4)])
+        rel = np.einsum("tij,cj->tci", feet[s]["rot"], c3)
+        sole_z[s] = feet[s]["sole"][:, 2] + rel[:, :, 2].min(axis=1)
+    swing_z = []
+    for s, other in (("left", "right"), ("right", "left")):
+        for a, b in _runs(traj.support == other):
+            swing_z.append(sole_z[s][a:b])
+    ub = joint_indices(UPPER_BODY)
+    knees = traj.q[:, joint_indices(["l_knee_pitch", "r_knee_pitch"])]
+    margin = zmp_margin(traj)
+    return {
+        "c1.max |torso pitch - lean| [deg]": float(np.max(np.abs(pitch - lean))),
+        "c1.max |torso roll| [deg]": float(np.max(np.abs(roll))),
+        "c2.max |coronal angle L - R| [deg]": float(
+            np.max(np.abs(coronal("left") - coronal("right")))
+        ),
+        "c3.max foot tilt [deg]": float(max(t.max() for t in tilt.values())),
+        "c3.min sole height, both feet [m]": float(min(z.min() for z in sole_z.values())),
+        "c3.swing sole above ground inside swing": bool(
+            all(np.all(z[1:-1] > 0.0) for z in swing_z) if swing_z else True
+        ),
+        "c4.max upper-body change [rad]": float(np.max(np.abs(traj.q[:, ub] - traj.q[0, ub]))),
+        "k1.min knee angle [deg]": float(np.rad2deg(knees.min())),
+        "z3.min ZMP margin to support polygon [m]": float(margin.min()),
+    }
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """[start, stop) index pairs of the runs of True in ``mask``."""
+    m = np.concatenate([[False], np.asarray(mask, dtype=bool), [False]])
+    edges = np.flatnonzero(np.diff(m.astype(int)))
+    return list(zip(edges[::2], edges[1::2], strict=True))

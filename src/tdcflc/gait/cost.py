@@ -1,0 +1,214 @@
+"""The PSO cost of a tango gait: the paper's three cost conditions plus smoothness.
+
+1. Knees: both knee angles above ``knee_margin_rad`` (quadratic penalty below it).
+2. Swing foot: mean squared distance of the swing sole centre to the reference path
+   (sagittal x, z and coronal y) during single support.
+3. ZMP (multibody, :class:`~tdcflc.gait.zmp.InverseDynamicsZMP`): mean squared distance to the
+   centre of the support polygon, plus a heavy quadratic penalty wherever the ZMP is closer to
+   the polygon's edge than ``zmp_margin_m`` (or outside it).
+4. Smoothness: mean squared joint acceleration of the legs.
+
+A pose out of the legs' reach is penalized by the fraction of unreachable samples.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import mujoco
+import numpy as np
+
+from tdcflc.errors import ParameterError
+from tdcflc.gait.fk import sole_from_ankle
+from tdcflc.gait.parameterization import (
+    PARAM_BOUNDS,
+    GaitPlan,
+    TangoParams,
+    build_motion,
+)
+from tdcflc.gait.support import signed_distance
+from tdcflc.gait.walking import LEG_INDEX, JointMotion, joint_motion
+from tdcflc.gait.zmp import InverseDynamicsZMP
+from tdcflc.robot.joints import joint_indices
+
+KNEES = np.array(joint_indices(["l_knee_pitch", "r_knee_pitch"]))
+LEGS = np.concatenate([LEG_INDEX["left"], LEG_INDEX["right"]])
+
+
+@dataclass(frozen=True, kw_only=True)
+class CostWeights:
+    """Margins and weights of the cost terms (each term is a mean over samples)."""
+
+    knee_margin_rad: float = float(np.deg2rad(10.0))
+    zmp_margin_m: float = 0.012
+    """Margin used in the cost: 2 mm more than the check margin, for the coarse cost grid."""
+    knee: float = 1e4
+    """Per rad² of knee angle below the margin."""
+    foot: float = 1e4
+    """Per m² of swing-foot deviation (1 cm rms costs 1)."""
+    zmp_centre: float = 1e3
+    """Per m² of ZMP distance to the support-polygon centre."""
+    zmp_outside: float = 1e6
+    """Per m² of ZMP intrusion into the margin band (or beyond the edge)."""
+    smooth: float = 1e-3
+    """Per (rad/s²)² of leg joint acceleration."""
+    unreachable: float = 1e3
+    """Per fraction of samples with a foot out of reach."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class CostTerms:
+    """The weighted cost terms of one gait, and what they measure."""
+
+    knee: float
+    foot: float
+    zmp_centre: float
+    zmp_outside: float
+    smooth: float
+    unreachable: float
+    total: float
+    min_knee_deg: float
+    min_zmp_margin_m: float
+    swing_rms_error_m: float
+
+    def to_dict(self) -> dict[str, float]:
+        return {k: float(v) for k, v in asdict(self).items()}
+
+
+@dataclass(frozen=True, kw_only=True)
+class GaitProblemSpec:
+    """Everything that defines the optimization problem (picklable, for worker processes)."""
+
+    plan: GaitPlan = field(default_factory=GaitPlan)
+    weights: CostWeights = field(default_factory=CostWeights)
+    dt_s: float = 0.01
+    """Sample period of the cost evaluation [s] (the shipped trajectory uses 1 ms)."""
+    zmp_stride: int = 2
+    """The multibody ZMP is evaluated on every ``zmp_stride``-th cost sample."""
+
+
+def upper_body_posture(model: mujoco.MjModel) -> np.ndarray:
+    """The 24 joint angles of the model's "embrace" keyframe [rad] (walking condition 4)."""
+    key = model.key("embrace")
+    return np.array(key.qpos[7:], dtype=float)
+
+
+def gait_terms(
+    jm: JointMotion,
+    motion,
+    zmp_xy: np.ndarray,
+    zmp_index: np.ndarray,
+    weights: CostWeights,
+) -> CostTerms:
+    """Cost terms of a joint motion whose ZMP was evaluated at samples ``zmp_index``."""
+    w = weights
+    knee = jm.q[:, KNEES]
+    knee_viol = np.maximum(0.0, w.knee_margin_rad - knee)
+    c_knee = w.knee * float(np.mean(knee_viol**2))
+    # swing foot vs its reference
+    err2 = []
+    for side in ("left", "right"):
+        m = motion.support == ("right" if side == "left" else "left")
+        if np.any(m):
+            sole = sole_from_ankle(motion.ankle_pos[side][m], np.eye(3), side)
+            sole = sole - np.array([0.0, 0.0, 0.0])
+            err2.append(np.sum((sole - motion.swing_ref[m]) ** 2, axis=1))
+    e2 = np.concatenate(err2) if err2 else np.zeros(1)
+    c_foot = w.foot * float(np.mean(e2))
+    ph = motion.phase_index[zmp_index]
+    dist = signed_distance(zmp_xy, motion.poly_normals[ph], motion.poly_offsets[ph])
+    centre = motion.poly_centres[ph]
+    c_centre = w.zmp_centre * float(np.mean(np.sum((zmp_xy - centre) ** 2, axis=1)))
+    c_out = w.zmp_outside * float(np.mean(np.maximum(0.0, w.zmp_margin_m - dist) ** 2))
+    c_smooth = w.smooth * float(np.mean(jm.qdd[:, LEGS] ** 2))
+    c_reach = w.unreachable * float(np.mean(~jm.reachable))
+    total = c_knee + c_foot + c_centre + c_out + c_smooth + c_reach
+    return CostTerms(
+        knee=c_knee, foot=c_foot, zmp_centre=c_centre, zmp_outside=c_out, smooth=c_smooth,
+        unreachable=c_reach, total=total, min_knee_deg=float(np.rad2deg(knee.min())),
+        min_zmp_margin_m=float(dist.min()), swing_rms_error_m=float(np.sqrt(np.mean(e2))),
+    )  # fmt: skip
+
+
+class GaitProblem:
+    """The cost of gait parameter vectors, for one plan and one model (reused buffers)."""
+
+    def __init__(self, spec: GaitProblemSpec, model: mujoco.MjModel | None = None) -> None:
+        if model is None:
+            from tdcflc.robot.model import build_model
+
+            model = build_model()
+        if spec.zmp_stride < 1:
+            raise ParameterError(f"zmp_stride must be >= 1, got {spec.zmp_stride}")
+        self.spec = spec
+        self.zmp = InverseDynamicsZMP(model)
+        self.upper_body = upper_body_posture(model)
+        self.bounds = PARAM_BOUNDS.copy()
+
+    def evaluate(self, params: TangoParams, *, dt_s: float | None = None) -> tuple[CostTerms, dict]:
+        """Cost terms and the sampled motion (``motion``, ``joints``, ``zmp``, ``com``)."""
+        dt = self.spec.dt_s if dt_s is None else dt_s
+        stride = self.spec.zmp_stride if dt_s is None else 1
+        motion = build_motion(params, self.spec.plan, dt_s=dt)
+        jm = joint_motion(motion, self.upper_body)
+        idx = np.arange(0, len(jm.t), stride)
+        try:
+            zmp, com = self.zmp.of_motion(jm, stride)
+        except ParameterError:  # the motion would need negative ground force
+            zmp, com = np.full((len(idx), 2), 1e3), np.zeros((len(idx), 3))
+        terms = gait_terms(jm, motion, zmp, idx, self.spec.weights)
+        return terms, {"motion": motion, "joints": jm, "zmp": zmp, "com": com, "index": idx}
+
+    def cost(self, x: np.ndarray) -> float:
+        """Total cost of one parameter vector."""
+        terms, _ = self.evaluate(TangoParams.from_vector(x))
+        return terms.total
+
+    def __call__(self, x_batch: np.ndarray) -> np.ndarray:
+        """Costs (P,) of a batch of parameter vectors (P, D)."""
+        x = np.atleast_2d(np.asarray(x_batch, dtype=float))
+        return np.array([self.cost(xi) for xi in x])
+
+
+_WORKER: GaitProblem | None = None
+
+
+def _init_worker(spec: GaitProblemSpec) -> None:
+    global _WORKER
+    _WORKER = GaitProblem(spec)
+
+
+def _worker_costs(x: np.ndarray) -> np.ndarray:
+    if _WORKER is None:  # pragma: no cover - set by the pool initializer
+        raise RuntimeError("worker process not initialized")
+    return _WORKER(x)
+
+
+class ParallelGaitProblem:
+    """The same costs as :class:`GaitProblem`, a batch split across ``workers`` processes.
+
+    Use as a context manager (it owns a process pool).
+    """
+
+    def __init__(self, spec: GaitProblemSpec, workers: int) -> None:
+        import multiprocessing as mp
+
+        if workers < 1:
+            raise ParameterError(f"workers must be >= 1, got {workers}")
+        self.spec, self.workers = spec, workers
+        self.bounds = PARAM_BOUNDS.copy()
+        self._pool = mp.get_context("spawn").Pool(workers, _init_worker, (spec,))
+
+    def __call__(self, x_batch: np.ndarray) -> np.ndarray:
+        chunks = np.array_split(np.atleast_2d(x_batch), self.workers)
+        return np.concatenate(self._pool.map(_worker_costs, chunks))
+
+    def close(self) -> None:
+        self._pool.close()
+        self._pool.join()
+
+    def __enter__(self) -> ParallelGaitProblem:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,101 @@
+"""Build a 1 ms :class:`~tdcflc.gait.trajectory.Trajectory` from gait parameters, and optimize
+the parameters with the PSO (the commands that regenerate the shipped trajectories)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict
+
+import mujoco
+import numpy as np
+
+import tdcflc
+from tdcflc.errors import ParameterError
+from tdcflc.gait.cost import GaitProblem, GaitProblemSpec, ParallelGaitProblem
+from tdcflc.gait.parameterization import PARAM_BOUNDS, PARAM_NAMES, GaitPlan, TangoParams
+from tdcflc.gait.pso import PSOResult, PSOSettings, pso_minimize
+from tdcflc.gait.trajectory import Trajectory
+from tdcflc.robot.joints import JOINT_NAMES
+
+DT_S = 0.001
+"""Sample period of every generated trajectory [s]."""
+
+
+def make_trajectory(
+    params: TangoParams,
+    plan: GaitPlan,
+    *,
+    model: mujoco.MjModel | None = None,
+    meta: dict | None = None,
+) -> Trajectory:
+    """The trajectory of ``params`` on ``plan`` at 1 ms, with its multibody ZMP and CoM.
+
+    Raises ParameterError if a foot pose is out of reach somewhere.
+    """
+    params.check()
+    problem = GaitProblem(GaitProblemSpec(plan=plan), model)
+    terms, s = problem.evaluate(params, dt_s=DT_S)
+    jm, motion = s["joints"], s["motion"]
+    if not np.all(jm.reachable):
+        k = int(np.argmin(jm.reachable))
+        raise ParameterError(f"gait parameters {params} put a foot out of reach at t = {jm.t[k]} s")
+    info = {
+        "name": plan.name,
+        "plan": asdict(plan),
+        "params": asdict(params),
+        "cost_terms": terms.to_dict(),
+        "cost_weights": asdict(problem.spec.weights),
+        "package_version": tdcflc.__version__,
+        "dt_s": DT_S,
+        "phases": [asdict(p) for p in motion.phases],
+        "zmp_model": "multibody (mujoco.mj_inverse, contacts off)",
+    }
+    info.update(meta or {})
+    return Trajectory(
+        t=jm.t, joint_names=JOINT_NAMES, q=jm.q, qd=jm.qd, qdd=jm.qdd, base_pos=jm.base_pos,
+        base_quat=jm.base_quat, zmp=s["zmp"], com=s["com"], support=motion.support, meta=info,
+    )  # fmt: skip
+
+
+def optimize_gait(
+    plan: GaitPlan,
+    *,
+    seed: int,
+    settings: PSOSettings | None = None,
+    workers: int = 1,
+    spec_dt_s: float = 0.01,
+    progress: Callable[[int, float], None] | None = None,
+) -> tuple[TangoParams, PSOResult]:
+    """Run the PSO on the cost of ``plan``; the default parameters seed one particle."""
+    settings = settings or PSOSettings()
+    spec = GaitProblemSpec(plan=plan, dt_s=spec_dt_s)
+    rng = np.random.default_rng(seed)
+    x0 = TangoParams().to_vector()
+    t0 = time.perf_counter()
+    if workers > 1:
+        with ParallelGaitProblem(spec, workers) as problem:
+            res = pso_minimize(problem, PARAM_BOUNDS, rng=rng, settings=settings, x0=x0,
+                               callback=progress, seed=seed)  # fmt: skip
+    else:
+        problem = GaitProblem(spec)
+        res = pso_minimize(problem, PARAM_BOUNDS, rng=rng, settings=settings, x0=x0,
+                           callback=progress, seed=seed)  # fmt: skip
+    res.extra.update({"wall_time_s": time.perf_counter() - t0, "workers": workers,
+                      "param_names": list(PARAM_NAMES)})  # fmt: skip
+    return TangoParams.from_vector(res.x), res
+
+
+def optimized_trajectory(
+    plan: GaitPlan,
+    *,
+    seed: int,
+    settings: PSOSettings | None = None,
+    workers: int = 1,
+    progress: Callable[[int, float], None] | None = None,
+) -> Trajectory:
+    """PSO then :func:`make_trajectory`; the sidecar records the seed and the history."""
+    params, res = optimize_gait(plan, seed=seed, settings=settings, workers=workers,
+                                progress=progress)  # fmt: skip
+    meta = {"seed": seed, "optimizer": {"method": "pso", **res.to_dict(), **res.extra}}
+    return make_trajectory(params, plan, meta=meta)

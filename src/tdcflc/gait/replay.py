@@ -1,0 +1,128 @@
+"""Replay a trajectory in MuJoCo with a stiff PD servo on every joint, and measure the CoP of
+the foot-floor contact forces (which equals the ZMP on flat ground). Used to check that the
+planned multibody ZMP is what the simulated robot actually produces, and that it stays up."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from tdcflc.errors import ParameterError
+from tdcflc.gait.trajectory import Trajectory
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReplayResult:
+    t: np.ndarray
+    cop: np.ndarray
+    """CoP of the floor contact forces (T, 2) [m]; NaN when there is no contact."""
+    normal_force: np.ndarray
+    """Total vertical contact force (T,) [N]."""
+    base_pos: np.ndarray
+    """Simulated torso origin (T, 3) [m]."""
+    q: np.ndarray
+    """Simulated joint angles (T, 24) [rad]."""
+    fell: bool
+    """Torso origin more than ``fall_drop_m`` below the plan at some sample."""
+
+
+def contact_cop(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[np.ndarray, float]:
+    """CoP on the floor of all active contacts (2,) [m] and the total normal force [N]."""
+    f6 = np.zeros(6)
+    fz_sum, m = 0.0, np.zeros(2)
+    for i in range(data.ncon):
+        c = data.contact[i]
+        mujoco.mj_contactForce(model, data, i, f6)
+        frame = c.frame.reshape(3, 3)
+        fw = frame.T @ f6[:3]
+        fz_sum += fw[2]
+        m += fw[2] * c.pos[:2]
+    if fz_sum <= 1e-9:
+        return np.full(2, np.nan), 0.0
+    return m / fz_sum, fz_sum
+
+
+def replay(
+    traj: Trajectory,
+    *,
+    model: mujoco.MjModel | None = None,
+    kp_nm_per_rad: float = 40.0,
+    kd_nms_per_rad: float = 0.6,
+    feedforward: bool = True,
+    fall_drop_m: float = 0.05,
+) -> ReplayResult:
+    """Track ``traj`` with τ = τ_ff + kp (q_d − q) + kd (q̇_d − q̇) from sample 0 at rest.
+
+    τ_ff (:func:`support_feedforward`) is the inverse dynamics of the plan with the ground
+    wrench acting on the support feet, a model-based feedforward that lets the servo track
+    closely without huge gains (``feedforward=False`` for pure PD).
+    Torques go through the model's motors (and their torque limit).
+    """
+    if model is None:
+        from tdcflc.robot.model import build_model
+
+        model = build_model()
+    if abs(model.opt.timestep - traj.dt) > 1e-12:
+        raise ParameterError(f"model timestep {model.opt.timestep} s != trajectory dt {traj.dt} s")
+    data = mujoco.MjData(model)
+    jq = np.arange(7, 31)
+    jv = np.arange(6, 30)
+    data.qpos[0:3] = traj.base_pos[0]
+    data.qpos[3:7] = traj.base_quat[0]
+    data.qpos[jq] = traj.q[0]
+    mujoco.mj_forward(model, data)
+    tau_ff = support_feedforward(model, traj) if feedforward else np.zeros_like(traj.q)
+    n = len(traj)
+    cop = np.full((n, 2), np.nan)
+    fz = np.zeros(n)
+    base = np.zeros((n, 3))
+    qs = np.zeros((n, 24))
+    for k in range(n):
+        cop[k], fz[k] = contact_cop(model, data)
+        base[k] = data.qpos[0:3]
+        qs[k] = data.qpos[jq]
+        e = traj.q[k] - data.qpos[jq]
+        ed = traj.qd[k] - data.qvel[jv]
+        data.ctrl[:] = tau_ff[k] + kp_nm_per_rad * e + kd_nms_per_rad * ed
+        mujoco.mj_step(model, data)
+    fell = bool(np.any(base[:, 2] < traj.base_pos[:, 2] - fall_drop_m))
+    return ReplayResult(t=traj.t, cop=cop, normal_force=fz, base_pos=base, q=qs, fell=fell)
+
+
+def support_feedforward(model: mujoco.MjModel, traj: Trajectory) -> np.ndarray:
+    """Joint torques (T, 24) [N m] that realize the plan with the ground wrench on the feet.
+
+    Per sample: the total generalized force h = M q̈ + c(q, q̇) from ``mj_inverse`` (contacts
+    off); the support feet's wrenches w (at the sole sites) must supply its free-joint part,
+    J_b(q)ᵀ w = h_b (least-norm w over both feet in double support); the joints supply the
+    rest, τ = h_j − J_jᵀ w.
+    """
+    from tdcflc.gait.zmp import InverseDynamicsZMP
+
+    inv = InverseDynamicsZMP(model)
+    m, d = inv.model, inv.data
+    sites = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{s[0]}_sole")
+             for s in ("left", "right")}  # fmt: skip
+    n = len(traj)
+    z3 = np.zeros(3)
+    vel = np.gradient(traj.base_pos, traj.dt, axis=0, edge_order=2)
+    acc = np.gradient(vel, traj.dt, axis=0, edge_order=2)
+    jac = np.zeros((6, m.nv))
+    tau = np.zeros((n, 24))
+    for k in range(n):
+        d.qpos[:] = np.concatenate([traj.base_pos[k], traj.base_quat[k], traj.q[k]])
+        d.qvel[:] = np.concatenate([vel[k], z3, traj.qd[k]])
+        d.qacc[:] = np.concatenate([acc[k], z3, traj.qdd[k]])
+        mujoco.mj_inverse(m, d)
+        h = d.qfrc_inverse.copy()
+        feet = ("left", "right") if traj.support[k] == "double" else (str(traj.support[k]),)
+        blocks = []
+        for s in feet:
+            mujoco.mj_jacSite(m, d, jac[:3], jac[3:], sites[s])
+            blocks.append(jac.copy())
+        jc = np.vstack(blocks)  # (6 * feet, nv)
+        w = np.linalg.lstsq(jc[:, :6].T, h[:6], rcond=None)[0]
+        tau[k] = h[6:] - jc[:, 6:].T @ w
+    return tau
