@@ -151,3 +151,30 @@ def test_empty_dicts_are_refused():
         F.torque_figure(T, {})
     with pytest.raises(ParameterError, match="history"):
         F.convergence_figure({})
+
+
+def test_diverged_response_is_drawn_up_to_where_it_diverged():
+    q_ref = np.zeros(T.size)
+    q = np.full(T.size, 0.02)
+    q[300] = np.inf  # diverges at t = 0.3 s
+    q[301:] = np.nan
+    fig = F.response_figure(T, q_ref, q, "TDC, M-bar = 1")
+    ax_q = fig.axes[0]
+    assert "non-finite (diverged) from t = 0.300 s" in ax_q.get_title()
+    assert "RMS error 0.02 rad" in ax_q.get_title()  # over the finite samples only
+    drawn = _lines(ax_q)["response under TDC, M-bar = 1"].get_ydata()
+    assert np.isnan(drawn[300:]).all() and np.isfinite(drawn[:300]).all()
+    assert _lines(ax_q)["response under TDC, M-bar = 1"].get_color() == "#1f77b4"  # TDC's colour
+    tau = np.ones(T.size)
+    tau[500:] = np.nan
+    fig = F.torque_figure(T, {"tdc": tau})
+    assert "TV 0 N m, non-finite from 0.500 s" in fig.axes[0].get_lines()[0].get_label()
+    with pytest.raises(ParameterError, match="first sample"):
+        F.response_figure(T, q_ref, np.full(T.size, np.nan), "tdc")
+
+
+def test_support_none_is_accepted_and_not_shaded():
+    support = np.array(["none"] * T.size)
+    zmp = np.full((T.size, 2), np.nan)  # no plan: a gap, not an error
+    fig = F.zmp_cop_figure(T, zmp, np.zeros((T.size, 2)), support)
+    assert all(len(ax.patches) == 0 for ax in fig.axes[1:])

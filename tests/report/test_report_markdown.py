@@ -1,6 +1,7 @@
 """report.md from a small synthetic results dict of the tdcflc.results/1 schema."""
 
 import copy
+import json
 import math
 
 import pytest
@@ -240,3 +241,18 @@ def test_overview_compares_settings_of_one_experiment():
     assert row[header.index("`tdc-flc`")] == "not run"
     model = _row(exp, "| `mbar-model` |")
     assert model[header.index("`tdc-flc`")] == f"{0.002 * DEG:.3g} ± {0.0002 * DEG:.2g}"
+
+
+def test_rebuild_from_a_run_folder(tmp_path, capsys):
+    from tdcflc.report.__main__ import main
+
+    run = tmp_path / "r"
+    run.mkdir()
+    (run / "results.json").write_text(json.dumps(synthetic_results()))
+    dev = tmp_path / "dev.md"
+    dev.write_text("# Deviations\n\n## Robot\n\n- armature chosen from the MX-28\n")
+    assert main([str(run), "--deviations", str(dev)]) == 0
+    text = (run / "report.md").read_text()
+    assert "### Robot" in text and "armature chosen" in text
+    assert main([str(tmp_path / "missing")]) == 1
+    assert "is not a folder" in capsys.readouterr().err

@@ -205,3 +205,19 @@ def test_real_render_filmstrip(tmp_path):
     assert np.abs(views[0] - views[2]).mean() > 1.0
     cols = [np.nonzero((v[..., 0] > 150) & (v[..., 1] < 80))[1].mean() for v in views]
     assert abs(cols[2] - cols[0]) > 5
+
+
+def test_diverged_qpos_is_rendered_up_to_there(tmp_path, monkeypatch):
+    seen = {}
+
+    def fake(model, qpos, *, camera, width, height):
+        seen["q"] = np.asarray(qpos)
+        for _ in qpos:
+            yield np.zeros((height, width, 3), dtype=np.uint8)
+
+    _fake_render_module(monkeypatch, fake)
+    q = np.zeros((1000, 2))
+    q[600:] = np.nan
+    res = render_filmstrip(_FakeModel(), q, np.arange(1000) * 1e-3, tmp_path / "f.png", n_views=4)
+    assert res.path is not None and "non-finite from sample 600" in res.message
+    assert np.isfinite(seen["q"]).all() and len(seen["q"]) == 4

@@ -26,25 +26,53 @@ from tdcflc.report.style import (
     style_context,
 )
 
-SUPPORT_PHASES = ("left", "right", "double")
+SUPPORT_PHASES = ("left", "right", "double", "none")
+"""Support labels accepted; ``none`` (no foot on the ground) is not shaded."""
 _RAD2DEG = 180.0 / np.pi
 
 PathLike = str | os.PathLike[str]
 
 
 # -- input checks ----------------------------------------------------------------------------
-def _vector(name: str, x: object, n: int | None = None, *, allow_nan: bool = False) -> np.ndarray:
+def _vector(
+    name: str,
+    x: object,
+    n: int | None = None,
+    *,
+    allow_nan: bool = False,
+    allow_inf: bool = False,
+) -> np.ndarray:
     a = np.asarray(x, dtype=float)
     if a.ndim != 1 or a.size == 0:
         raise ParameterError(f"{name} must be a non-empty 1-D array, got shape {a.shape}")
     if n is not None and a.size != n:
         raise ParameterError(f"{name} must have {n} samples (as many as t), got {a.size}")
+    if allow_inf:
+        return a
     bad = np.isinf(a) if allow_nan else ~np.isfinite(a)
     if bad.any():
         raise ParameterError(
             f"{name} has {int(bad.sum())} non-finite values (first at index {int(np.argmax(bad))})"
         )
     return a
+
+
+def _finite_prefix(name: str, x: object, n: int) -> tuple[np.ndarray, int | None]:
+    """``x`` as floats with every sample from its first non-finite one set to NaN.
+
+    Returns the array and the index of that first non-finite sample (None if all are finite).
+    A simulation that diverged is shown up to where it diverged.
+    """
+    a = _vector(name, x, n, allow_nan=True, allow_inf=True)
+    bad = ~np.isfinite(a)
+    if a.size and bad[0]:
+        raise ParameterError(f"{name} is non-finite from its first sample; nothing to plot")
+    if not bad.any():
+        return a, None
+    k = int(np.argmax(bad))
+    a = a.copy()
+    a[k:] = np.nan
+    return a, k
 
 
 def _time(t: object) -> np.ndarray:
@@ -101,6 +129,8 @@ def _shade_support(ax: Axes, t: np.ndarray, support: np.ndarray, *, labels: bool
     dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
     seen: set[str] = set()
     for phase in SUPPORT_PHASES:
+        if phase not in SUPPORT_COLORS:
+            continue
         for i0, i1 in _segments(support == phase):
             t1 = t[i1] if i1 < t.size else t[-1] + dt
             label = f"{phase} support" if labels and phase not in seen else None
@@ -188,11 +218,14 @@ def response_figure(
     """Fig. 7/8: reference and response of a joint under controller ``label``, and the error.
 
     Angles in rad on the left axis, deg on the right. The title gives the RMS and max error.
+    A response that diverges (non-finite ``q``) is drawn up to there, the instant is marked, and
+    the errors are over the finite samples.
     """
     tt = _time(t)
     r = _vector("q_ref", q_ref, tt.size)
-    y = _vector("q", q, tt.size)
+    y, bad_at = _finite_prefix("q", q, tt.size)
     e = r - y
+    ok = np.isfinite(e)
     with style_context():
         fig = new_figure(7.0, 5.0)
         ax1, ax2 = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
@@ -200,11 +233,15 @@ def response_figure(
         ax1.plot(tt, y, color=color_for(label), label=f"response under {label}")
         ax1.set_ylabel("angle [rad]")
         _deg_axis(ax1, "angle [deg]")
-        ax1.legend(loc="best")
-        ax1.set_title(
-            f"{joint}, {label}: RMS error {rms(e):.4g} rad ({rms(e) * _RAD2DEG:.3g} deg), "
-            f"max {np.abs(e).max():.4g} rad"
+        title = (
+            f"{joint}, {label}: RMS error {rms(e[ok]):.4g} rad ({rms(e[ok]) * _RAD2DEG:.3g} deg), "
+            f"max {np.abs(e[ok]).max():.4g} rad"
         )
+        if bad_at is not None:
+            ax1.axvline(tt[bad_at], color="#000000", lw=0.8, ls=":", label="non-finite from here")
+            title += f"\nnon-finite (diverged) from t = {tt[bad_at]:.3f} s; errors up to there"
+        ax1.legend(loc="best")
+        ax1.set_title(title)
         ax2.plot(tt, e, color=color_for(label))
         ax2.axhline(0.0, color="#000000", lw=0.5)
         ax2.set_ylabel("error q_d - q [rad]")
@@ -224,22 +261,25 @@ def torque_figure(
 ) -> Figure:
     """Fig. 9: the input torque [N m] of one joint under each controller (dict label -> (T,)).
 
-    The legend gives each torque's RMS and total variation (sum |tau_k - tau_{k-1}|, chattering).
+    The legend gives each torque's RMS and total variation (sum |tau_k - tau_{k-1}|, chattering),
+    over the finite samples (a diverged run is drawn up to where it diverged).
     A dashed line marks +-``torque_limit_nm`` when given.
     """
     tt = _time(t)
     d = _nonempty("taus", taus)
-    series = {str(k): _vector(f"taus[{k!r}]", v, tt.size) for k, v in d.items()}
+    series = {str(k): _finite_prefix(f"taus[{k!r}]", v, tt.size) for k, v in d.items()}
     with style_context():
         fig = new_figure(7.0, 3.6)
         ax = fig.subplots()
-        for i, (lab, tau) in enumerate(series.items()):
+        for i, (lab, (tau, bad_at)) in enumerate(series.items()):
+            fin = tau[:bad_at]
+            note = "" if bad_at is None else f", non-finite from {tt[bad_at]:.3f} s"
             ax.plot(
                 tt,
                 tau,
                 color=color_for(lab, i),
                 lw=0.8,
-                label=f"{lab} (RMS {rms(tau):.3g} N m, TV {total_variation(tau):.3g} N m)",
+                label=f"{lab} (RMS {rms(fin):.3g} N m, TV {total_variation(fin):.3g} N m{note})",
             )
         if torque_limit_nm is not None:
             for sign in (1.0, -1.0):
@@ -285,11 +325,12 @@ def zmp_cop_figure(
 
     Left: top view, x (forward) against y (left) [m], with the foot polygons (dict label ->
     (K, 2) or a list of (K, 2) arrays, world frame) when given. Right: x(t) and y(t) with the
-    support phases shaded. ``cop_xy`` may hold NaN where no foot touches the ground.
+    support phases shaded. ``cop_xy`` may hold NaN where no foot touches the ground, ``zmp_xy``
+    where no plan exists; NaN samples are gaps.
     """
     tt = _time(t)
     n = tt.size
-    z = _matrix("zmp_xy", zmp_xy, n, 2)
+    z = _matrix("zmp_xy", zmp_xy, n, 2, allow_nan=True)
     c = _matrix("cop_xy", cop_xy, n, 2, allow_nan=True)
     s = _support(support, n)
     polys = _polygons(foot_polygons)

@@ -61,6 +61,7 @@ FIGURE_CAPTIONS: dict[str, str] = {
     "fig8_response_tdc_flc": "Fig. 8: reference and response of the left ankle pitch under TDC-FLC",
     "fig9_torque": "Fig. 9: input torque of the left ankle pitch",
     "fig10_filmstrip": "Fig. 10: successive 3D views of the tango walk",
+    "mbar_paper_response_tdc": "Left ankle pitch under TDC with the paper's M̄ = 1",
     "zmp_cop": "Planned ZMP against the simulated centre of pressure",
     "pso_convergence": "PSO convergence (best cost per iteration)",
     "double_support_torques": "Leg torques in double support, left against right",
@@ -221,6 +222,15 @@ def _paper_comparison(results: Mapping[str, Any]) -> list[str]:
             _stat(ours.get("tsm_rms_rad"), _RAD2DEG),
         ),
     ]
+    if ours.get("tdc_flc_paper_rms_rad") is not None:
+        rows.append(
+            (
+                "TDC-FLC RMS error, the paper's rule table as printed",
+                "—",
+                _stat(ours.get("tdc_flc_paper_rms_rad")),
+                _stat(ours.get("tdc_flc_paper_rms_rad"), _RAD2DEG),
+            )
+        )
     out += [where, "", *_table(["quantity", "paper (no unit)", "ours [rad]", "ours [deg]"], rows)]
     out += ["Targets (issue 6):", ""]
     out += [f"- {line}" for line in _verdicts(ours)] + [""]

@@ -62,7 +62,7 @@ def compose_filmstrip(
     """Put ``frames`` side by side on a white background, labels in a band underneath.
 
     Frame k occupies columns ``k * (W + gap_px)`` to ``k * (W + gap_px) + W`` and rows ``0`` to
-    ``H``; the label band (when ``labels`` is given) is ``label_px`` rows high (default H / 8,
+    ``H``; the label band (when ``labels`` is given) is ``label_px`` rows high (default H / 14,
     at least 14 px). Returns an ``(H + band, N W + (N - 1) gap_px, 3)`` uint8 array.
     """
     if isinstance(frames, np.ndarray) and frames.ndim == 4:
@@ -78,7 +78,7 @@ def compose_filmstrip(
     if not isinstance(gap_px, int) or gap_px < 0:
         raise ParameterError(f"gap_px must be an int >= 0, got {gap_px!r}")
     h, w, _ = first.shape
-    band = 0 if labels is None else (label_px if label_px is not None else max(14, h // 8))
+    band = 0 if labels is None else (label_px if label_px is not None else max(14, h // 14))
     n = len(checked)
     strip = np.full((h + band, n * w + (n - 1) * gap_px, 3), 255, dtype=np.uint8)
     for k, f in enumerate(checked):
@@ -252,14 +252,19 @@ def _close_quietly(writer: tuple[Path, Any]) -> None:
 
 
 # -- rendering -----------------------------------------------------------------------------------
-def _qpos(qpos_T: object, model: Any) -> np.ndarray:
+def _qpos(qpos_T: object, model: Any) -> tuple[np.ndarray, str]:
+    """The finite prefix of ``qpos_T`` (a diverged run is rendered up to where it diverged)."""
     q = np.asarray(qpos_T, dtype=float)
     nq = getattr(model, "nq", None)
     if q.ndim != 2 or q.shape[0] < 1 or (nq is not None and q.shape[1] != nq):
         raise ParameterError(f"qpos_T must have shape (T, nq={nq}), got {q.shape}")
-    if not np.isfinite(q).all():
-        raise ParameterError("qpos_T has non-finite values; a diverged run cannot be rendered")
-    return q
+    bad = ~np.isfinite(q).all(axis=1)
+    if bad[0]:
+        raise ParameterError("qpos_T is non-finite from its first sample; nothing to render")
+    if bad.any():
+        k = int(np.argmax(bad))
+        return q[:k], f" (non-finite from sample {k}: rendered up to there)"
+    return q, ""
 
 
 def view_indices(times: np.ndarray, n_views: int) -> np.ndarray:
@@ -288,13 +293,14 @@ def render_filmstrip(
     Returns ``MediaResult(path, message)``; ``path`` is None (and the message says why) when
     rendering is unavailable.
     """
-    q = _qpos(qpos_T, model)
+    q, note = _qpos(qpos_T, model)
     t = np.asarray(times, dtype=float)
-    if t.shape != (q.shape[0],) or not np.isfinite(t).all() or np.any(np.diff(t) < 0):
+    n_all = np.shape(qpos_T)[0]
+    if t.shape != (n_all,) or not np.isfinite(t).all() or np.any(np.diff(t) < 0):
         raise ParameterError(
-            f"times [s] must be a finite non-decreasing ({q.shape[0]},) array like qpos_T, "
-            f"got {t.shape}"
+            f"times [s] must be a finite non-decreasing ({n_all},) array like qpos_T, got {t.shape}"
         )
+    t = t[: q.shape[0]]
     if not isinstance(n_views, int) or n_views < 1:
         raise ParameterError(f"n_views must be an int >= 1, got {n_views!r}")
     idx = view_indices(t, n_views)
@@ -307,7 +313,7 @@ def render_filmstrip(
     labels = [f"t = {t[i]:.2f} s" for i in idx]
     path = filmstrip(frames, out, labels)
     return MediaResult(
-        path, f"filmstrip of {n_views} views ({camera} camera) written to {path.name}"
+        path, f"filmstrip of {n_views} views ({camera} camera) written to {path.name}{note}"
     )
 
 
@@ -337,7 +343,7 @@ def render_video(
     Returns ``MediaResult(path, message)``: the path actually written (.mp4, or .gif when mp4
     cannot be written), or None with the reason when rendering is unavailable.
     """
-    q = _qpos(qpos_T, model)
+    q, note = _qpos(qpos_T, model)
     fps = check_positive("fps [1/s]", fps)
     if sample_period_s is None:
         try:
@@ -355,7 +361,8 @@ def render_video(
         path = write_video(frames, out, fps, progress=progress, total=int(idx.size))
     except RenderingUnavailableError as exc:
         return MediaResult(None, f"rendering unavailable, video not written: {exc}")
-    note = "" if path.suffix == Path(out).suffix else " (mp4 could not be written; GIF instead)"
+    if path.suffix != Path(out).suffix:
+        note += " (mp4 could not be written; GIF instead)"
     return MediaResult(
         path,
         f"video of {idx.size} frames at {fps:g} fps ({camera} camera) written to {path.name}{note}",

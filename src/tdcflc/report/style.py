@@ -8,6 +8,7 @@ only while a figure is being built.
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -57,7 +58,8 @@ SUPPORT_COLORS: dict[str, str] = {"left": "#c6dbef", "right": "#fdd0a2", "double
 
 def color_for(label: str, index: int = 0) -> str:
     """The colour of a controller label; unknown labels take colours from a fixed cycle."""
-    key = label.lower().split(" ")[0]
+    m = re.match(r"[a-z0-9-]+", label.lower())
+    key = m.group(0) if m else ""
     if key in CONTROLLER_COLORS:
         return CONTROLLER_COLORS[key]
     return _CYCLE[index % len(_CYCLE)]
