@@ -222,8 +222,10 @@ def _robot_params(preset: ExperimentPreset):
     RobotParams = need("tdcflc.robot", "RobotParams")
     default = RobotParams()
     # Joint friction loss off on the joints under control (it hides the TDC limit, SPEC §1).
-    friction = {j: 0.0 if j in preset.test_joints else f
-                for j, f in zip(JOINT_NAMES, default.frictionloss, strict=True)}  # fmt: skip
+    friction = {
+        j: 0.0 if j in preset.test_joints else f
+        for j, f in zip(JOINT_NAMES, default.frictionloss, strict=True)
+    }
     return RobotParams(
         frictionloss_nm=friction,
         torque_limit_nm=preset.model_torque_limit_nm,

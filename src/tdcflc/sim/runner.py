@@ -541,9 +541,20 @@ def simulate(
     for g, sl in zip(groups, slices, strict=True):
         g.controller.reset(q[sl].copy(), qd[sl].copy(), None)
         rt.append(
-            (g.controller, sl, q[sl], qd[sl], tau_app[sl], qr[:, sl], qdr[:, sl], qddr[:, sl],
-             log["s"][:, sl], log["corr"][:, sl], g.reset_on_support_change)
-        )  # fmt: skip
+            (
+                g.controller,
+                sl,
+                q[sl],
+                qd[sl],
+                tau_app[sl],
+                qr[:, sl],
+                qdr[:, sl],
+                qddr[:, sl],
+                log["s"][:, sl],
+                log["corr"][:, sl],
+                g.reset_on_support_change,
+            )
+        )
     change = np.zeros(n_steps, dtype=bool)
     change[1:] = support[1:] != support[:-1]
     every = int(options.contact_log_every)
@@ -579,10 +590,36 @@ def simulate(
             ls[k] = ctl.s
             lc[k] = ctl.last_correction
         code = _apply(
-            k, q, qd, tau, qr, qdr, ctrl, qfrc, dadr, aid, coul, eps, visc, noise,
-            lq, lqd, ltau, lcoul, lvisc, qpos, log_qpos,
-            xpos, xmat, base, min_z, min_cos, max_err, max_vel, fault,
-        )  # fmt: skip
+            k,
+            q,
+            qd,
+            tau,
+            qr,
+            qdr,
+            ctrl,
+            qfrc,
+            dadr,
+            aid,
+            coul,
+            eps,
+            visc,
+            noise,
+            lq,
+            lqd,
+            ltau,
+            lcoul,
+            lvisc,
+            qpos,
+            log_qpos,
+            xpos,
+            xmat,
+            base,
+            min_z,
+            min_cos,
+            max_err,
+            max_vel,
+            fault,
+        )
         if code:
             status, fault_joint, k_done = Status(code), int(fault[0]), k + 1
             break

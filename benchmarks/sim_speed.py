@@ -1,0 +1,105 @@
+"""Speed of the closed loop (issue 6): whole-body TDC-FLC against a bare ``mj_step`` loop.
+
+Measured in one run, interleaved (bare, TDC, TDC-FLC, bare, ...) so the machine's load affects
+all alike; medians of ``--repeats`` repetitions. The walk is the shipped "walk" trajectory,
+shortened to ``--duration`` seconds; the bare loop steps the same model from the same start for
+the same number of steps, replaying open loop the torques and disturbances a TDC run applied
+(so the contacts, and with them the cost of ``mj_step``, are the same). One process, one core.
+
+    python benchmarks/sim_speed.py [--repeats 5] [--duration 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import mujoco
+import numpy as np
+
+from tdcflc.sim import experiments as ex
+from tdcflc.sim.runner import SimOptions
+
+
+def bare_loop(model, qpos0, qvel0, tau, qfrc, dofs) -> float:
+    """Wall time [s] of a Python loop of mj_step calls replaying ``tau`` (T, nu) and the joint
+    disturbances ``qfrc`` (T, len(dofs)) open loop."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos0
+    data.qvel[:] = qvel0
+    mujoco.mj_forward(model, data)
+    step = mujoco.mj_step
+    ctrl, applied = data.ctrl, data.qfrc_applied
+    t0 = time.perf_counter()
+    for k in range(tau.shape[0]):
+        ctrl[:] = tau[k]
+        applied[dofs] = qfrc[k]
+        step(model, data)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--duration", type=float, default=3.0, help="simulated seconds per run")
+    ap.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
+    args = ap.parse_args()
+
+    prep = ex.prepare("whole-body", False)
+    prep = ex.Prepared(**{**prep.__dict__, "options": SimOptions(duration_s=args.duration)})
+    model = prep.model_by_limit[2.5]
+    n = round(args.duration / 1e-3)
+    ex.run_case(prep, "mbar-model", "tdc-flc", 0)  # compile / warm up
+    ref = ex.run_case(prep, "mbar-model", "tdc", 0)
+    dofs = [int(model.jnt_dofadr[model.joint(j).id]) for j in ref.joint_names]
+    acts = [
+        next(a for a in range(model.nu) if model.actuator_trnid[a, 0] == model.joint(j).id)
+        for j in ref.joint_names
+    ]
+    tau = np.zeros((ref.n_done, model.nu))
+    tau[:, acts] = ref.tau_cmd
+    bare, tdc, flc, status = [], [], [], set()
+    for rep in range(args.repeats):
+        bare.append(
+            bare_loop(model, prep.initial_qpos, prep.initial_qvel, tau, ref.disturbance, dofs)
+        )
+        for name, acc in (("tdc", tdc), ("tdc-flc", flc)):
+            r = ex.run_case(prep, "mbar-model", name, rep)
+            status.add(f"{name}: {r.status}")
+            acc.append(r.wall_time_s * n / max(r.n_done, 1))
+    mb, mt, mf = (statistics.median(x) for x in (bare, tdc, flc))
+    sim_s = n * 1e-3
+    rows = [
+        ("bare mj_step loop (open-loop replay)", mb, sim_s / mb, 1.0),
+        ("whole-body TDC (runner)", mt, sim_s / mt, mt / mb),
+        ("whole-body TDC-FLC (runner)", mf, sim_s / mf, mf / mb),
+    ]
+    body = [
+        f"Whole-body walk (24 joints under control, disturbance on each, 1 ms), {sim_s:.1f} s "
+        f"simulated per run, median of {args.repeats} interleaved repetitions; runs: "
+        f"{', '.join(sorted(status))}.",
+        "",
+        "| loop | wall per run (s) | per tick (us) | real-time factor | cost / bare loop |",
+        "|---|---|---|---|---|",
+    ]
+    for label, w, rtf, ratio in rows:
+        body.append(f"| {label} | {w:.3f} | {w / n * 1e6:.1f} | {rtf:.1f}x | {ratio:.2f} |")
+    body += [
+        "",
+        f"Targets (issue 6): TDC-FLC >= 20x real time: {'met' if sim_s / mf >= 20 else 'NOT met'};"
+        f" controlled loop <= 1.5x the bare loop: {'met' if mf / mb <= 1.5 else 'NOT met'}. "
+        "The machine (2 cores) is shared with other work while this runs; the ratio is the "
+        "robust number, the real-time factor moves with the load.",
+    ]
+    text = "\n".join(body)
+    print(text)
+    if not args.no_write:
+        from _results import write_section
+
+        write_section("sim_speed", "Closed-loop simulation speed (tdcflc.sim)", text)
+
+
+if __name__ == "__main__":
+    np.seterr(all="ignore")
+    main()
