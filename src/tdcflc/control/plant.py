@@ -3,8 +3,8 @@
     M q'' + k (q - q_k0) + c q' + Fc sgn(q') + Fv q' + w(t) + d_step(t) = tau        [N m]
 
 - tau is held constant over each control period dt (zero-order hold) and the plant is
-  integrated with ``substeps`` fine steps per period, each exact for a constant acceleration
-  (q += h (v + v_new) / 2).
+  integrated with ``substeps`` fine steps per period (Heun's second-order method for the smooth
+  forces, q += h (v + v_new) / 2; exact for a constant acceleration).
 - Coulomb friction is ideal (``coulomb_smoothing_rad_s = 0``): while moving it opposes the
   velocity; when the velocity would cross zero inside a fine step the joint stops there, and a
   stopped joint stays stuck while |net other torque| <= Fc (stiction at the Coulomb level).
@@ -123,23 +123,28 @@ def _advance(x, tau, t0, dt, nsub, p, noise, noise_ts):  # pragma: no cover - co
         if t0 + i * h >= t_step - 1e-12:
             w += d_step
         f = tau - k * (q - qk0) - c * v - w
-        if vb > 0.0:
-            a = (f - fc * math.tanh(v / vb)) / m
-            vn = v + h * a
-        elif v == 0.0:
-            if abs(f) <= fc:
-                vn = 0.0
-            elif f > 0.0:
-                vn = h * (f - fc) / m
-            else:
-                vn = h * (f + fc) / m
+        if vb > 0.0:  # smooth friction: Heun (second order)
+            a1 = (f - fc * math.tanh(v / vb)) / m
+            q1 = q + h * v
+            v1 = v + h * a1
+            a2 = (tau - k * (q1 - qk0) - c * v1 - w - fc * math.tanh(v1 / vb)) / m
+            vn = v + 0.5 * h * (a1 + a2)
         else:
             if v > 0.0:
-                a = (f - fc) / m
+                fcs = fc
+            elif v < 0.0:
+                fcs = -fc
+            elif abs(f) <= fc:  # stuck: break away only if the other torques exceed Fc
+                continue
             else:
-                a = (f + fc) / m
-            vn = v + h * a
-            if vn * v < 0.0:  # the velocity reaches zero inside the step: stop there
+                fcs = fc if f > 0.0 else -fc
+            # Heun with the friction sign of the current (or starting) motion
+            a1 = (f - fcs) / m
+            q1 = q + h * v
+            v1 = v + h * a1
+            a2 = (tau - k * (q1 - qk0) - c * v1 - w - fcs) / m
+            vn = v + 0.5 * h * (a1 + a2)
+            if vn * fcs < 0.0:  # the velocity reaches zero inside the step: stop there
                 vn = 0.0
         q += 0.5 * h * (v + vn)
         v = vn
