@@ -95,8 +95,11 @@ def pso_minimize(
     n, d = settings.particles, len(b)
     s = settings
 
+    def to_x(u: np.ndarray) -> np.ndarray:
+        return np.clip(lo + u * span, b[:, 0], b[:, 1])
+
     def f(u: np.ndarray) -> np.ndarray:
-        out = np.asarray(objective(lo + u * span), dtype=float).reshape(len(u))
+        out = np.asarray(objective(to_x(u)), dtype=float).reshape(len(u))
         return np.where(np.isfinite(out), out, np.inf)
 
     u = rng.random((n, d))
@@ -128,7 +131,7 @@ def pso_minimize(
         if callback is not None:
             callback(it + 1, hist[-1])
     return PSOResult(
-        x=lo + p_best[g] * span,
+        x=to_x(p_best[g]),
         cost=float(p_cost[g]),
         history=np.array(hist),
         mean_history=np.array(mean_hist),
