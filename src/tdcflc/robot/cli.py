@@ -33,6 +33,16 @@ def register(subparsers) -> None:
     i = sub.add_parser("info", help="mass, height and the joint table")
     i.set_defaults(func=_info)
 
+    b = sub.add_parser("mbar", help="admissible M-bar = alpha diag(M) at stance states (markdown)")
+    b.add_argument(
+        "--armature",
+        type=float,
+        nargs="+",
+        default=[0.005, 0.02, 0.045],
+        help="armatures to compare [kg m^2] (default 0.005 0.02 0.045)",
+    )
+    b.set_defaults(func=_mbar)
+
 
 def _params(args: argparse.Namespace):
     from tdcflc.robot.params import RobotParams
@@ -87,4 +97,14 @@ def _info(args: argparse.Namespace) -> int:
     from tdcflc.robot.model import describe
 
     print(describe())
+    return 0
+
+
+def _mbar(args: argparse.Namespace) -> int:
+    from tdcflc.errors import check_positive
+    from tdcflc.robot.stance import mbar_markdown, mbar_report
+
+    for a in args.armature:
+        check_positive("--armature", a)
+    print(mbar_markdown(mbar_report(tuple(args.armature))))
     return 0
