@@ -29,7 +29,8 @@ H_K_MAX, H_MAX_CAND, H_MAX_PIECES = 21, 22, 23
 H_F_IN_RANGE, H_F_MF_PAR, H_F_WEIGHT, H_F_OUT_RANGE, H_F_DEFAULT = 24, 25, 26, 27, 28
 H_F_KNOTS, H_F_SEGVAL, H_F_SAMP, H_F_GL_X, H_F_GL_W = 29, 30, 31, 32, 33
 H_N_MF = 34
-HEADER_SIZE = 36
+H_SEGACT_START, H_SEGACT = 35, 36  # per output: per segment, the sets non-zero there
+HEADER_SIZE = 40
 
 # operator codes
 AND_MIN, AND_PROD = 0, 1
@@ -40,7 +41,7 @@ DF_CENTROID, DF_BISECTOR, DF_MOM, DF_SOM, DF_LOM = 0, 1, 2, 3, 4
 PROBOR_SUBDIV = 16  # linear pieces per sub-interval for non-centroid defuzzifiers with probor
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _mf(kind, p0, p1, p2, p3, x):
     """Membership degree (MATLAB semantics, see membership.py)."""
     if kind == 0:  # trimf [a b c]
@@ -74,7 +75,7 @@ def _mf(kind, p0, p1, p2, p3, x):
     return 1.0 / (1.0 + math.exp(-p0 * (x - p1)))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _agg_at(t, seg, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg):
     """Aggregated membership at parameter t in [0, 1] of a segment."""
     f = 0.0
@@ -100,7 +101,7 @@ def _agg_at(t, seg, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg):
     return f
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _add_cross(p0, p1, q0, q1, cand, nc):
     d0 = p0 - q0
     d1 = p1 - q1
@@ -110,7 +111,7 @@ def _add_cross(p0, p1, q0, q1, cand, nc):
     return nc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire):
     """Defuzzified value of output ``o`` given the firing strengths in work[w_fire:]."""
     n_out = ia[H_N_OUT]
@@ -212,6 +213,8 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
     knots = fd[ia[H_F_KNOTS] :]
     segval0 = ia[H_F_SEGVAL] + ia[ia[H_SEGVAL_START] + o]
     act = work[w_act:]
+    sa_start = ia[ia[H_SEGACT_START] + o]  # (n_seg + 1) offsets into sa_sets
+    sa_sets = ia[H_SEGACT]
     cand = work[w_cand:]
     piece = work[w_piece:]
     n_gl = ia[H_N_GL]
@@ -229,13 +232,20 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
             continue
         # active components on this segment
         n_act = 0
-        for q in range(n_comp):
-            if alpha[q] <= 0.0:
-                continue
-            base = segval0 + (s * o_nsets + int(cset[q])) * 2
-            if fd[base] > 0.0 or fd[base + 1] > 0.0:
-                act[n_act] = q
-                n_act += 1
+        if agg == AGG_MAX:  # components are the sets: scan only those non-zero here
+            for g in range(ia[sa_start + s], ia[sa_start + s + 1]):
+                q = ia[sa_sets + g]
+                if alpha[q] > 0.0:
+                    act[n_act] = q
+                    n_act += 1
+        else:
+            for q in range(n_comp):
+                if alpha[q] <= 0.0:
+                    continue
+                base = segval0 + (s * o_nsets + int(cset[q])) * 2
+                if fd[base] > 0.0 or fd[base + 1] > 0.0:
+                    act[n_act] = q
+                    n_act += 1
         if n_act == 0:
             if need_pieces:
                 piece[4 * n_piece] = x0
@@ -337,7 +347,7 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
     return _defuzz_pieces(piece, n_piece, defz, area, default)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _defuzz_pieces(piece, n_piece, defz, area, default):
     """Bisector, mom, som, lom of a piecewise-linear set given as (ya, fa, yb, fb) pieces."""
     if defz == DF_BISECTOR:
@@ -397,7 +407,7 @@ def _defuzz_pieces(piece, n_piece, defz, area, default):
     return 0.5 * (som + lom)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def evaluate_into(x, out, fd, ia, work):
     """Evaluate the FIS packed in (fd, ia) at the rows of ``x`` into ``out``.
 
@@ -414,7 +424,7 @@ def evaluate_into(x, out, fd, ia, work):
     n_mf = ia[H_N_MF]
     k_max = ia[H_K_MAX]
     w_deg = 0
-    w_fire = w_deg + n_mf
+    w_fire = w_deg + 2 * n_mf + 2
     w_alpha = w_fire + n_rules
     w_cset = w_alpha + k_max
     w_act = w_cset + k_max
@@ -428,8 +438,6 @@ def evaluate_into(x, out, fd, ia, work):
     ant = ia[H_ANT]
     conn = ia[H_CONN]
     wgt = ia[H_F_WEIGHT]
-    and_m = ia[H_AND]
-    or_m = ia[H_OR]
     clip = ia[H_CLIP] == 1
     for i in range(n):
         for j in range(n_in):
@@ -444,24 +452,22 @@ def evaluate_into(x, out, fd, ia, work):
                 v = lo if v < lo else (hi if v > hi else v)
             for m in range(ia[mf_start + j], ia[mf_start + j + 1]):
                 p = mf_par + 4 * m
-                work[w_deg + m] = _mf(ia[mf_kind + m], fd[p], fd[p + 1], fd[p + 2], fd[p + 3], v)
+                d = _mf(ia[mf_kind + m], fd[p], fd[p + 1], fd[p + 2], fd[p + 3], v)
+                work[w_deg + 2 * m] = d  # slot of "is"
+                work[w_deg + 2 * m + 1] = 1.0 - d  # slot of "is not"
+        work[w_deg + 2 * n_mf] = 1.0  # slot of an unused input in an and-rule
+        work[w_deg + 2 * n_mf + 1] = 0.0  # ... in an or-rule
         for r in range(n_rules):
-            is_and = ia[conn + r] == 0
-            acc = 1.0 if is_and else 0.0
-            for j in range(n_in):
-                a = ia[ant + r * n_in + j]
-                if a == 0:
-                    continue
-                m = ia[mf_start + j] + (a if a > 0 else -a) - 1
-                d = work[w_deg + m]
-                if a < 0:
-                    d = 1.0 - d
-                if is_and:
-                    if and_m == AND_MIN:
-                        acc = acc if acc < d else d
-                    else:
-                        acc *= d
-                elif or_m == OR_MAX:
+            op = ia[conn + r]  # 0 and-min, 1 and-prod, 2 or-max, 3 or-probor
+            rb = ant + r * n_in
+            acc = work[w_deg + ia[rb]]
+            for j in range(1, n_in):
+                d = work[w_deg + ia[rb + j]]
+                if op == 0:
+                    acc = acc if acc < d else d
+                elif op == 1:
+                    acc *= d
+                elif op == 2:
                     acc = acc if acc > d else d
                 else:
                     acc = acc + d - acc * d

@@ -277,8 +277,24 @@ def _pack(fis: MamdaniFIS) -> tuple[np.ndarray, np.ndarray, int]:
     fput(K.H_F_IN_RANGE, [v.range for v in fis.inputs])
 
     # rules
-    iput(K.H_ANT, [r.antecedent for r in fis.rules])
-    iput(K.H_CONN, [0 if r.connective == "and" else 1 for r in fis.rules])
+    # each clause -> a slot of the kernel's degree array: 2m "is", 2m+1 "is not",
+    # 2 n_mf the constant 1 (unused input, and-rule), 2 n_mf + 1 the constant 0 (or-rule)
+    n_mf = len(kinds)
+    slots, ops = [], []
+    for r in fis.rules:
+        for j, a in enumerate(r.antecedent):
+            if a > 0:
+                slots.append(2 * (mf_start[j] + a - 1))
+            elif a < 0:
+                slots.append(2 * (mf_start[j] - a - 1) + 1)
+            else:
+                slots.append(2 * n_mf + (0 if r.connective == "and" else 1))
+        if r.connective == "and":
+            ops.append(0 if fis.and_method == "min" else 1)
+        else:
+            ops.append(2 if fis.or_method == "max" else 3)
+    iput(K.H_ANT, slots)
+    iput(K.H_CONN, ops)
     iput(K.H_CONS, [r.consequent for r in fis.rules])
     fput(K.H_F_WEIGHT, [r.weight for r in fis.rules])
 
@@ -289,6 +305,8 @@ def _pack(fis: MamdaniFIS) -> tuple[np.ndarray, np.ndarray, int]:
     fput(K.H_F_DEFAULT, [v.default_value for v in fis.outputs])
     knots_all, segvals, samples = [], [], []
     knot_start, segval_start, samp_start = [0], [], []
+    segact_sets: list[int] = []
+    segact_ptrs: list[list[int]] = []
     n_seg_max = 0
     for var in fis.outputs:
         lo, hi = var.range
@@ -302,6 +320,11 @@ def _pack(fis: MamdaniFIS) -> tuple[np.ndarray, np.ndarray, int]:
             for k, (vx, vy) in enumerate(verts):
                 vals[s, k] = _piece_values(vx, vy, knots[s], knots[s + 1])
         vals = np.clip(vals, 0.0, 1.0)
+        seg_ptr = [len(segact_sets)]
+        for sv in vals:
+            segact_sets.extend(int(k) for k in np.flatnonzero((sv[:, 0] > 0) | (sv[:, 1] > 0)))
+            seg_ptr.append(len(segact_sets))
+        segact_ptrs.append(seg_ptr)
         segval_start.append(sum(v.size for v in segvals))
         segvals.append(vals.ravel())
         n_seg_max = max(n_seg_max, knots.size - 1)
@@ -309,6 +332,14 @@ def _pack(fis: MamdaniFIS) -> tuple[np.ndarray, np.ndarray, int]:
         mu = np.stack([mf(y) for _, mf in var.sets], axis=1)  # (ns, n_sets)
         samp_start.append(sum(v.size for v in samples))
         samples.append(np.concatenate([y, mu.ravel()]))
+    iput(K.H_SEGACT, segact_sets)
+    # per output, its (n_seg + 1) offsets into the sets list, then a pointer to each of them
+    ptr_pos = []
+    for seg_ptr in segact_ptrs:
+        ptr_pos.append(i_len[0])
+        iparts.append(np.asarray(seg_ptr, dtype=np.int64))
+        i_len[0] += len(seg_ptr)
+    iput(K.H_SEGACT_START, ptr_pos)
     iput(K.H_KNOT_START, knot_start)
     iput(K.H_SEGVAL_START, segval_start)
     iput(K.H_SAMP_START, samp_start)
@@ -338,7 +369,7 @@ def _pack(fis: MamdaniFIS) -> tuple[np.ndarray, np.ndarray, int]:
     header[K.H_K_MAX] = k_max
     header[K.H_MAX_CAND] = max_cand
     header[K.H_MAX_PIECES] = max_pieces
-    work_size = header[K.H_N_MF] + n_rules + 3 * k_max + max_cand + 4 * max_pieces + ns
+    work_size = 2 * header[K.H_N_MF] + 2 + n_rules + 3 * k_max + max_cand + 4 * max_pieces + ns
 
     fd = np.ascontiguousarray(np.concatenate(fparts))
     ia = np.ascontiguousarray(np.concatenate([header, *iparts]))
