@@ -178,3 +178,19 @@ def test_support_none_is_accepted_and_not_shaded():
     zmp = np.full((T.size, 2), np.nan)  # no plan: a gap, not an error
     fig = F.zmp_cop_figure(T, zmp, np.zeros((T.size, 2)), support)
     assert all(len(ax.patches) == 0 for ax in fig.axes[1:])
+
+
+def test_cop_display_average_matches_a_direct_mean():
+    rng = np.random.default_rng(7)
+    cop = rng.normal(0.0, 0.01, (T.size, 2))
+    cop[50:60] = np.nan
+    avg = F.moving_average(cop, 21)
+    k = 300  # far from gaps and edges: the plain mean of the 21 samples around k
+    np.testing.assert_allclose(avg[k], cop[k - 10 : k + 11].mean(axis=0), rtol=1e-12)
+    k = 65  # next to the gap: the mean of the finite samples in the window
+    np.testing.assert_allclose(avg[k], np.nanmean(cop[k - 10 : k + 11], axis=0), rtol=1e-12)
+    assert np.isnan(avg[50:60]).all()
+    zmp = np.zeros((T.size, 2))
+    fig = F.zmp_cop_figure(T, zmp, cop, np.array(["left"] * T.size), cop_window_s=0.021)
+    lines = _lines(fig.axes[0])
+    np.testing.assert_allclose(lines["simulated CoP, 21 ms mean"].get_xydata(), avg, equal_nan=True)

@@ -256,3 +256,52 @@ def test_rebuild_from_a_run_folder(tmp_path, capsys):
     assert "### Robot" in text and "armature chosen" in text
     assert main([str(tmp_path / "missing")]) == 1
     assert "is not a folder" in capsys.readouterr().err
+
+
+def test_whole_body_uses_one_table_per_metric_and_lists_every_joint():
+    from tdcflc.report.markdown import KEY_JOINTS
+    from tdcflc.robot.joints import JOINT_NAMES
+
+    res = synthetic_results()
+    ctrl = {
+        c: {
+            **_controller(0.001, 500.0),
+            "joints": {
+                j: _joint(0.001 * (k + 1), 0.0001, 100.0 * k) for k, j in enumerate(JOINT_NAMES)
+            },
+        }
+        for c in ("tdc", "tdc-flc")
+    }
+    res["experiments"]["whole-body"] = {
+        "config": {"walk": {"steps": 4, "step_length_m": 0.05}},
+        "seeds": [1, 2, 3],
+        "settings": {
+            "mbar-model": {
+                "description": "d",
+                "mbar": {},
+                "torque_limit_nm": 2.5,
+                "controllers": ctrl,
+            }
+        },
+    }
+    text = render_report(res)
+    wb = _section(text, "### Experiment `whole-body`")
+    assert '"walk": {"step_length_m": 0.05, "steps": 4}' in wb  # compact configuration
+    tv_part = wb.split("torque TV [N m], mean")[1].split("<details>")[0]
+    header = _row(tv_part, "| joint |")
+    row = _row(tv_part, "`r_knee_pitch`")
+    assert JOINT_NAMES.index("r_knee_pitch") == 9
+    assert row[header.index("`tdc-flc`")] == "900 ± 1"  # TV 100 * 9 N m, std 1
+    rms_part = wb.split("RMS error [deg], mean")[1].split("max error")[0]
+    shown = [ln.split("|")[1].strip() for ln in rms_part.splitlines() if ln.startswith("| `")]
+    assert shown == [f"`{j}`" for j in KEY_JOINTS["whole-body"]]
+    every = wb.split("RMS error [deg] of every joint")[1]
+    assert all(f"`{j}`" in every for j in JOINT_NAMES)
+
+
+def test_setting_without_complete_runs_says_so():
+    res = synthetic_results()
+    st = res["experiments"]["paper-ankle"]["settings"]["mbar-paper"]
+    st["controllers"]["tdc"]["joints"] = {}
+    text = render_report(res)
+    assert "No complete run in this setting, so no joint metrics" in text

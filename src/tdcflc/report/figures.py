@@ -312,6 +312,24 @@ def _polygons(foot_polygons: object) -> list[tuple[str | None, np.ndarray]]:
     return out
 
 
+def moving_average(x: np.ndarray, n: int) -> np.ndarray:
+    """Centred moving average over ``n`` samples along axis 0, ignoring NaN (NaN stays NaN)."""
+    a = np.asarray(x, dtype=float)
+    if n <= 1:
+        return a.copy()
+    valid = np.isfinite(a)
+    kernel = np.ones(n)
+
+    def conv(c: np.ndarray) -> np.ndarray:
+        return np.convolve(c, kernel, mode="same")
+
+    num = np.apply_along_axis(conv, 0, np.where(valid, a, 0.0))
+    den = np.apply_along_axis(conv, 0, valid.astype(float))
+    out = num / np.maximum(den, 1.0)
+    out[~valid] = np.nan
+    return out
+
+
 def zmp_cop_figure(
     t: object,
     zmp_xy: object,
@@ -319,6 +337,7 @@ def zmp_cop_figure(
     support: object,
     foot_polygons: Mapping[str, object] | Sequence[object] | None = None,
     *,
+    cop_window_s: float | None = 0.02,
     out: PathLike | None = None,
 ) -> Figure:
     """The planned ZMP against the CoP of the simulated contact forces, in the ground plane.
@@ -326,7 +345,9 @@ def zmp_cop_figure(
     Left: top view, x (forward) against y (left) [m], with the foot polygons (dict label ->
     (K, 2) or a list of (K, 2) arrays, world frame) when given. Right: x(t) and y(t) with the
     support phases shaded. ``cop_xy`` may hold NaN where no foot touches the ground, ``zmp_xy``
-    where no plan exists; NaN samples are gaps.
+    where no plan exists; NaN samples are gaps. The CoP of a 1 kHz contact log jitters from
+    sample to sample: it is drawn faint as measured and bold as a centred moving average over
+    ``cop_window_s`` [s] (display only; None draws only the raw CoP).
     """
     tt = _time(t)
     n = tt.size
@@ -334,6 +355,14 @@ def zmp_cop_figure(
     c = _matrix("cop_xy", cop_xy, n, 2, allow_nan=True)
     s = _support(support, n)
     polys = _polygons(foot_polygons)
+    window = 1
+    if cop_window_s is not None:
+        if not cop_window_s > 0:
+            raise ParameterError(f"cop_window_s [s] must be > 0 or None, got {cop_window_s!r}")
+        dt = float(np.median(np.diff(tt))) if n > 1 else 1.0
+        window = max(1, round(cop_window_s / dt))
+    c_avg = moving_average(c, window) if window > 1 else None
+    avg_label = f"simulated CoP, {cop_window_s * 1e3:.0f} ms mean" if c_avg is not None else ""
     with style_context():
         fig = new_figure(10.0, 4.8)
         left, right = fig.subfigures(1, 2, width_ratios=(1.0, 1.2))
@@ -350,8 +379,11 @@ def zmp_cop_figure(
             )
             if lab:
                 ax.text(*p.mean(axis=0), lab, ha="center", va="center", fontsize=7)
-        ax.plot(z[:, 0], z[:, 1], color="#000000", ls="--", label="planned ZMP")
-        ax.plot(c[:, 0], c[:, 1], color="#d62728", lw=0.8, label="simulated CoP")
+        raw_style = {"lw": 0.4, "alpha": 0.3} if c_avg is not None else {"lw": 0.8}
+        ax.plot(c[:, 0], c[:, 1], color="#d62728", label="simulated CoP", **raw_style)
+        if c_avg is not None:
+            ax.plot(c_avg[:, 0], c_avg[:, 1], color="#a50f15", lw=1.0, label=avg_label)
+        ax.plot(z[:, 0], z[:, 1], color="#000000", ls="--", lw=1.4, label="planned ZMP", zorder=4)
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x (forward) [m]")
         ax.set_ylabel("y (left) [m]")
@@ -360,8 +392,10 @@ def zmp_cop_figure(
         ax_x, ax_y = right.subplots(2, 1, sharex=True)
         for k, (axk, name) in enumerate(((ax_x, "x"), (ax_y, "y"))):
             _shade_support(axk, tt, s, labels=k == 0)
-            axk.plot(tt, z[:, k], color="#000000", ls="--", label="planned ZMP")
-            axk.plot(tt, c[:, k], color="#d62728", lw=0.8, label="simulated CoP")
+            axk.plot(tt, c[:, k], color="#d62728", label="simulated CoP", **raw_style)
+            if c_avg is not None:
+                axk.plot(tt, c_avg[:, k], color="#a50f15", lw=1.0, label=avg_label)
+            axk.plot(tt, z[:, k], color="#000000", ls="--", lw=1.4, label="planned ZMP", zorder=4)
             axk.set_ylabel(f"{name} [m]")
         ax_x.legend(loc="best", ncols=2)
         ax_y.set_xlabel("time [s]")

@@ -16,6 +16,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from tdcflc.errors import FileFormatError, ParameterError
 from tdcflc.report.rundir import atomic_open
 
@@ -71,6 +73,17 @@ FIGURE_CAPTIONS: dict[str, str] = {
 """Captions of the figure keys the pipeline writes, in report order."""
 
 MAX_FAILURES_LISTED = 8
+
+LONG_TABLE_MAX_JOINTS = 3
+"""Up to this many key joints: one row per (controller, joint); more: one table per metric."""
+
+METRICS = (
+    ("RMS error [deg]", "rms_error_deg", "rms_error_rad"),
+    ("max error [deg]", "max_error_deg", "max_error_rad"),
+    ("RMS torque [N m]", "rms_torque_nm", None),
+    ("torque TV [N m]", "torque_tv_nm", None),
+)
+"""(column title, results key, rad key to convert from when the deg key is missing)."""
 _RAD2DEG = 180.0 / math.pi
 _DASH = "—"
 
@@ -83,7 +96,14 @@ def _num(x: Any, digits: int = 4) -> str:
         v = float(x)
     except (TypeError, ValueError):
         return _DASH
-    return f"{v:.{digits}g}" if math.isfinite(v) else _DASH
+    if not math.isfinite(v):
+        return _DASH
+    if v != 0.0 and not 1e-4 <= abs(v) < 1e7:
+        return f"{v:.{digits}g}"
+    # significant digits without exponent notation: 33620 rather than 3.362e+04
+    return str(
+        np.format_float_positional(v, precision=digits, unique=True, fractional=False, trim="-")
+    )
 
 
 def _stat(s: Any, scale: float = 1.0, digits: int = 4) -> str:
@@ -95,6 +115,13 @@ def _stat(s: Any, scale: float = 1.0, digits: int = 4) -> str:
     if std is None:
         return _num(mean, digits)
     return f"{_num(mean, digits)} ± {_num(float(std) * scale, 2)}"
+
+
+def _metric(m: Mapping[str, Any], key: str, rad_key: str | None, digits: int = 4) -> str:
+    """A joint metric as ``mean ± std``; deg is converted from rad when only rad exists."""
+    if m.get(key) is None and rad_key is not None and m.get(rad_key) is not None:
+        return _stat(m.get(rad_key), _RAD2DEG, digits)
+    return _stat(m.get(key), digits=digits)
 
 
 def _mean(s: Any) -> float | None:
@@ -129,6 +156,22 @@ def _mapping(obj: Any, where: str) -> Mapping[str, Any]:
     if not isinstance(obj, Mapping):
         raise FileFormatError(f"results key {where!r} must be an object, got {type(obj).__name__}")
     return obj
+
+
+def compact_json(obj: Any, indent: int = 0, width: int = 96) -> str:
+    """Indented JSON whose small objects and lists stay on one line (shorter to read)."""
+    flat = json.dumps(obj, sort_keys=True, default=str, ensure_ascii=False)
+    if len(flat) + indent <= width or not isinstance(obj, (dict, list)) or not obj:
+        return flat
+    pad = " " * (indent + 2)
+    if isinstance(obj, dict):
+        items = [
+            f"{pad}{json.dumps(str(k), ensure_ascii=False)}: {compact_json(v, indent + 2, width)}"
+            for k, v in sorted(obj.items(), key=lambda kv: str(kv[0]))
+        ]
+        return "{\n" + ",\n".join(items) + "\n" + " " * indent + "}"
+    items = [f"{pad}{compact_json(v, indent + 2, width)}" for v in obj]
+    return "[\n" + ",\n".join(items) + "\n" + " " * indent + "]"
 
 
 # -- sections ------------------------------------------------------------------------------------
@@ -332,53 +375,52 @@ def _setting(
 
     all_joints = _joints_of(controllers)
     shown = [j for j in key_joints if j in all_joints] or all_joints
-    rows = []
-    for ctrl in order:
-        joints = _mapping(controllers[ctrl].get("joints"), f"{exp_name}.{set_name}.{ctrl}.joints")
-        for j in shown:
-            m = joints.get(j)
-            if not isinstance(m, Mapping):
-                rows.append((_code(ctrl), _code(j), "no complete run", _DASH, _DASH, _DASH, _DASH))
-                continue
-            rms = m.get("rms_error_rad")
-            rms_deg = m.get("rms_error_deg")
-            rows.append(
-                (
-                    _code(ctrl),
-                    _code(j),
-                    _stat(rms),
-                    _stat(rms_deg) if rms_deg is not None else _stat(rms, _RAD2DEG),
-                    _stat(m.get("max_error_deg"))
-                    if m.get("max_error_deg") is not None
-                    else _stat(m.get("max_error_rad"), _RAD2DEG),
-                    _stat(m.get("rms_torque_nm")),
-                    _stat(m.get("torque_tv_nm")),
+    per_ctrl = {
+        ctrl: _mapping(controllers[ctrl].get("joints"), f"{exp_name}.{set_name}.{ctrl}.joints")
+        for ctrl in order
+    }
+    if not shown:
+        out += ["No complete run in this setting, so no joint metrics (see the failures).", ""]
+    elif len(shown) <= LONG_TABLE_MAX_JOINTS:
+        rows = []
+        for ctrl in order:
+            for j in shown:
+                m = per_ctrl[ctrl].get(j)
+                if not isinstance(m, Mapping):
+                    rows.append((_code(ctrl), _code(j), "no complete run", *[_DASH] * 4))
+                    continue
+                rows.append(
+                    (
+                        _code(ctrl),
+                        _code(j),
+                        _stat(m.get("rms_error_rad")),
+                        *(_metric(m, key, rad) for _, key, rad in METRICS),
+                    )
                 )
-            )
-    if rows:
-        out += _table(
-            [
-                "controller",
-                "joint",
-                "RMS error [rad]",
-                "RMS error [deg]",
-                "max error [deg]",
-                "RMS torque [N m]",
-                "torque TV [N m]",
-            ],
-            rows,
-        )
+        header = ["controller", "joint", "RMS error [rad]", *(h for h, _, _ in METRICS)]
+        out += _table(header, rows)
     else:
-        out += ["No joint metrics recorded.", ""]
+        for title, key, rad in METRICS:
+            matrix = []
+            for j in shown:
+                row = [_code(j)]
+                for ctrl in order:
+                    m = per_ctrl[ctrl].get(j)
+                    row.append(_metric(m, key, rad, 3) if isinstance(m, Mapping) else _DASH)
+                matrix.append(row)
+            out += [f"{title}, mean ± std over the complete runs:", ""]
+            out += _table(["joint", *map(_code, order)], matrix)
 
     if len(all_joints) > len(shown):
         matrix = []
         for j in all_joints:
             row = [_code(j)]
             for ctrl in order:
-                m = _mapping(controllers[ctrl].get("joints"), "joints").get(j)
+                m = per_ctrl[ctrl].get(j)
                 row.append(
-                    _stat(m.get("rms_error_deg"), digits=3) if isinstance(m, Mapping) else _DASH
+                    _metric(m, "rms_error_deg", "rms_error_rad", 3)
+                    if isinstance(m, Mapping)
+                    else _DASH
                 )
             matrix.append(row)
         out += ["<details><summary>RMS error [deg] of every joint</summary>", ""]
@@ -452,7 +494,7 @@ def _experiments(results: Mapping[str, Any], key_joints: Mapping[str, Sequence[s
         ]
         config = exp.get("config")
         if config:
-            text = json.dumps(config, indent=2, sort_keys=True, default=str)
+            text = compact_json(config)
             out += [
                 "<details><summary>configuration</summary>",
                 "",
