@@ -6,6 +6,7 @@
 0.5
 """
 
+from tdcflc.fuzzy.fis_io import fis_text, parse_fis, read_fis, write_fis
 from tdcflc.fuzzy.mamdani import Evaluator, MamdaniFIS
 from tdcflc.fuzzy.membership import (
     MembershipFunction,
@@ -27,13 +28,17 @@ __all__ = [
     "MembershipFunction",
     "OutputVariable",
     "Rule",
+    "fis_text",
     "gaussmf",
     "gbellmf",
     "make_mf",
     "paper_fis",
+    "parse_fis",
     "parse_row",
     "parse_rule",
+    "read_fis",
     "sigmf",
     "trapmf",
     "trimf",
+    "write_fis",
 ]

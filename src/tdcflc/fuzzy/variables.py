@@ -13,9 +13,11 @@ SetsLike = Mapping[str, MembershipFunction] | Iterable[tuple[str, MembershipFunc
 
 
 def _check_name(what: str, name: str) -> str:
-    if not isinstance(name, str) or not name or any(ch.isspace() for ch in name) or "'" in name:
+    bad = not isinstance(name, str) or not name or name != name.strip()
+    if bad or "'" in name or "\n" in name:
         raise ParameterError(
-            f"{what} name must be a non-empty string without spaces or quotes, got {name!r}"
+            f"{what} name must be a non-empty string without quotes, line breaks or leading/"
+            f"trailing spaces, got {name!r}"
         )
     return name
 
@@ -25,7 +27,7 @@ class Variable:
     """A linguistic variable.
 
     Args:
-        name: Variable name (no spaces), e.g. ``"err"``.
+        name: Variable name, e.g. ``"err"`` (the rule DSL needs names without spaces).
         range: ``(lo, hi)`` with lo < hi, in the variable's unit (dimensionless in the paper's FIS).
         sets: ``{set name: membership function}`` or ``[(name, mf), ...]``, in MATLAB's order.
     """

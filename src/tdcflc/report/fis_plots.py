@@ -1,0 +1,107 @@
+"""Figures of a fuzzy inference system: membership functions (paper Fig. 2) and the control
+surface (paper Fig. 3), for any :class:`~tdcflc.fuzzy.MamdaniFIS`.
+
+Figures are drawn on the Agg canvas directly (no pyplot, no global backend change), so this works
+headless and inside other programs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from tdcflc.errors import ParameterError
+from tdcflc.fuzzy.mamdani import MamdaniFIS
+
+
+def _save(fig: Figure, path: Path, dpi: int) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    FigureCanvasAgg(fig)
+    fig.savefig(path, dpi=dpi)
+    return path
+
+
+def membership_figure(fis: MamdaniFIS) -> Figure:
+    """One panel per variable (inputs, then outputs) with every set's membership function."""
+    variables = [*fis.inputs, *fis.outputs]
+    fig = Figure(figsize=(6.4, 2.1 * len(variables)), layout="constrained")
+    axes = fig.subplots(len(variables), 1, squeeze=False)[:, 0]
+    letters = "abcdefghijklmnopqrstuvwxyz"
+    for i, (ax, var) in enumerate(zip(axes, variables, strict=True)):
+        lo, hi = var.range
+        x = np.linspace(lo, hi, 2001)
+        for name, mf in var.sets:
+            y = mf(x)
+            (line,) = ax.plot(x, y, lw=1.6)
+            k = int(np.argmax(y))
+            ax.annotate(
+                name,
+                (x[k], y[k]),
+                xytext=(0, 3),
+                textcoords="offset points",
+                ha="center",
+                va="bottom",
+                fontsize=8,
+                color=line.get_color(),
+            )
+        kind = "input" if i < fis.n_inputs else "output"
+        ax.set_title(f"({letters[i % 26]}) {kind} {var.name!r}", fontsize=9, loc="left")
+        ax.set_xlim(lo, hi)
+        ax.set_ylim(0.0, 1.15)
+        ax.set_ylabel("membership")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("value (normalised)")
+    return fig
+
+
+def surface_grid(
+    fis: MamdaniFIS, *, inputs: tuple[int, int] = (0, 1), output: int = 0, n: int = 101
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The output over an n x n grid of two inputs (the others at their range midpoints)."""
+    if fis.n_inputs < 2:
+        raise ParameterError(f"a control surface needs 2 inputs; {fis.name!r} has {fis.n_inputs}")
+    i, j = inputs
+    if not (0 <= i < fis.n_inputs and 0 <= j < fis.n_inputs and i != j):
+        raise ParameterError(f"inputs must be two different indices < {fis.n_inputs}, got {inputs}")
+    if not 0 <= output < fis.n_outputs:
+        raise ParameterError(f"output must be an index < {fis.n_outputs}, got {output}")
+    a = np.linspace(*fis.inputs[i].range, n)
+    b = np.linspace(*fis.inputs[j].range, n)
+    A, B = np.meshgrid(a, b, indexing="xy")
+    x = np.tile([0.5 * sum(v.range) for v in fis.inputs], (A.size, 1))
+    x[:, i] = A.ravel()
+    x[:, j] = B.ravel()
+    z = np.asarray(fis.evaluate(x))
+    z = z if z.ndim == 1 else z[:, output]
+    return A, B, z.reshape(A.shape)
+
+
+def surface_figure(
+    fis: MamdaniFIS, *, inputs: tuple[int, int] = (0, 1), output: int = 0, n: int = 101
+) -> Figure:
+    """3-D control surface of ``output`` over two inputs (paper Fig. 3)."""
+    A, B, Z = surface_grid(fis, inputs=inputs, output=output, n=n)
+    fig = Figure(figsize=(6.4, 5.0), layout="constrained")
+    ax = fig.add_subplot(projection="3d")
+    ax.plot_surface(A, B, Z, cmap="viridis", linewidth=0, antialiased=True, rcount=n, ccount=n)
+    ax.set_xlabel(fis.inputs[inputs[0]].name)
+    ax.set_ylabel(fis.inputs[inputs[1]].name)
+    ax.set_zlabel(fis.outputs[output].name)
+    ax.set_title(f"{fis.name}: control surface ({len(fis.rules)} rules)", fontsize=9)
+    ax.view_init(elev=28, azim=-135)
+    return fig
+
+
+def write_fis_figures(
+    fis: MamdaniFIS, out_dir: str | Path, *, prefix: str | None = None, dpi: int = 150
+) -> list[Path]:
+    """Write ``<prefix>_membership.png`` and (for >= 2 inputs) ``<prefix>_surface.png``."""
+    out_dir = Path(out_dir)
+    prefix = prefix or fis.name
+    paths = [_save(membership_figure(fis), out_dir / f"{prefix}_membership.png", dpi)]
+    if fis.n_inputs >= 2:
+        paths.append(_save(surface_figure(fis), out_dir / f"{prefix}_surface.png", dpi))
+    return paths
