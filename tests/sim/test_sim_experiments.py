@@ -1,0 +1,101 @@
+"""Contract tests over every preset x controller, on a short horizon of the shipped trajectories."""
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from tdcflc.errors import LookupNameError, ParameterError
+from tdcflc.sim import experiments as ex
+from tdcflc.sim.runner import SimOptions
+
+HORIZON_S = 0.25
+
+
+@pytest.fixture(scope="module", params=ex.PRESET_NAMES)
+def short(request):
+    p = ex.prepare(request.param, True)
+    return dataclasses.replace(p, options=SimOptions(duration_s=HORIZON_S))
+
+
+@pytest.mark.parametrize("controller", ex.CONTROLLERS)
+def test_every_controller_runs_deterministically_with_finite_metrics(short, controller):
+    a = ex.run_case(short, "mbar-model", controller, 11)
+    b = ex.run_case(short, "mbar-model", controller, 11)
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.tau_applied, b.tau_applied)
+    assert a.n_done == round(HORIZON_S / 1e-3)
+    if a.complete:
+        for joint, m in a.metrics(short.preset.test_joints).items():
+            assert all(math.isfinite(v) for v in m.values()), (joint, m)
+    else:  # a failure is reported with when, which joint and why
+        assert a.failure.reason and a.failure.time_s <= HORIZON_S
+
+
+def test_same_seed_same_noise_for_every_controller(short):
+    noises = [ex.run_case(short, "mbar-model", c, 5).noise for c in ("tdc", "tdc-flc")]
+    np.testing.assert_array_equal(noises[0], noises[1])
+
+
+def test_tdc_keeps_the_robot_up_on_the_model_mbar(short):
+    r = ex.run_case(short, "mbar-model", "tdc", 0)
+    assert r.complete
+    assert short.mbar_rho < 1.0  # the stability tool's worst spectral radius
+
+
+def test_paper_mbar_diverges_on_the_ankle():
+    p = dataclasses.replace(ex.prepare("paper-ankle", True), options=SimOptions(duration_s=0.2))
+    r = ex.run_case(p, "mbar-paper", "tdc", 0)
+    assert r.status == "diverged" and r.failure.joint == "l_ankle_pitch"
+    assert r.failure.time_s < 0.05
+
+
+def test_paper_ankle_model_has_the_paper_joint_properties():
+    p = ex.prepare("paper-ankle", True)
+    q0 = p.reference.q[0, p.reference.column("l_ankle_pitch")]
+    for limit, model in p.model_by_limit.items():
+        j = model.joint("l_ankle_pitch")
+        assert model.jnt_stiffness[j.id] == 10.0
+        assert model.qpos_spring[j.qposadr[0]] == pytest.approx(q0)  # about the operating angle
+        assert model.dof_damping[j.dofadr[0]] == 0.1
+        assert model.dof_frictionloss[j.dofadr[0]] == 0.0
+        act = next(a for a in range(model.nu) if model.actuator_trnid[a, 0] == j.id)
+        if limit is None:
+            assert model.actuator_ctrllimited[act] == 0
+        else:
+            assert tuple(model.actuator_ctrlrange[act]) == (-2.5, 2.5)
+        other = model.joint("r_knee_pitch")
+        assert model.jnt_stiffness[other.id] == 0.0
+
+
+def test_one_step_response_matches_the_inverse_mass_matrix_when_airborne():
+    """Without contacts (and joint friction, off in whole-body), A_d is the joint block of M^-1."""
+    p = ex.prepare("whole-body", True)
+    model = p.model_by_limit[2.5]
+    qpos = p.initial_qpos.copy()
+    qpos[2] += 0.5  # lift clear of the floor
+    joints = ("l_ankle_pitch", "l_knee_pitch")
+    A = ex.one_step_response(model, qpos, np.zeros(model.nv), joints)
+    d = mujoco.MjData(model)
+    d.qpos[:] = qpos
+    mujoco.mj_forward(model, d)
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, d, M)
+    dofs = [model.joint(j).dofadr[0] for j in joints]
+    # implicitfast adds the joint damping implicitly: (M + dt D)^-1
+    Md = M + model.opt.timestep * np.diag(model.dof_damping)
+    np.testing.assert_allclose(A, np.linalg.inv(Md)[np.ix_(dofs, dofs)], rtol=2e-3)
+
+
+def test_unknown_names_are_refused():
+    p = ex.prepare("paper-ankle", True)
+    with pytest.raises(LookupNameError, match="mbar-model"):
+        ex.run_case(p, "mbar-huge", "tdc", 0)
+    with pytest.raises(LookupNameError, match="tdc-flc"):
+        ex.run_case(p, "mbar-model", "lqr", 0)
+    with pytest.raises(LookupNameError, match="paper-ankle"):
+        ex.get_preset("moonwalk")
+    with pytest.raises(ParameterError, match="seed"):
+        ex.run_case(p, "mbar-model", "tdc", -1)

@@ -1,0 +1,38 @@
+"""``tdcflc reproduce --quick`` end to end into a temporary folder; it never overwrites."""
+
+import json
+
+import pytest
+
+from tdcflc.cli import main
+
+
+@pytest.mark.slow
+def test_reproduce_quick_end_to_end_and_refuses_to_overwrite(tmp_path, capsys):
+    out = tmp_path / "run"
+    args = ["reproduce", "--quick", "--seeds", "2", "--out", str(out), "--no-progress"]
+    assert main(args) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert res["schema"] == "tdcflc.results/1" and res["quick"] is True
+    for key in ("tdcflc_version", "created_utc", "command", "wall_time_s", "messages", "figures"):
+        assert key in res
+    ankle = res["experiments"]["paper-ankle"]
+    assert ankle["seeds"] == [0, 1]
+    assert set(ankle["settings"]) == {"mbar-model", "mbar-paper", "mbar-model-limit2.5"}
+    entry = ankle["settings"]["mbar-model"]["controllers"]["tdc-flc"]
+    assert entry["n_runs"] == 2 and entry["n_complete"] == 2
+    rms = entry["joints"]["l_ankle_pitch"]["rms_error_rad"]
+    assert rms["mean"] > 0 and set(rms) == {"mean", "std"}
+    paper = ankle["settings"]["mbar-paper"]["controllers"]["tdc"]
+    assert paper["n_diverged"] == 2 and paper["joints"] is None
+    assert res["paper_comparison"]["ours"]["ratio"] > 0
+    assert (out / "report.md").exists()
+    for name in res["figures"].values():
+        assert (out / name).exists(), name
+    wb = res["experiments"]["whole-body"]["settings"]["mbar-model"]["controllers"]
+    assert wb["tdc-flc"]["n_fell"] == 0
+    # a second run into the same folder is refused, and the first one is left intact
+    before = (out / "results.json").read_text()
+    assert main(args) == 1
+    assert "already exists" in capsys.readouterr().err
+    assert (out / "results.json").read_text() == before

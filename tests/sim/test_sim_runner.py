@@ -1,0 +1,165 @@
+"""The closed-loop runner on small models of our own (no dependency on the robot or gait)."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+from sim_standins import StandinTDC, arm_model, drop_model, sine_reference
+
+from tdcflc.errors import LookupNameError, ParameterError
+from tdcflc.sim.detect import FailureCriteria
+from tdcflc.sim.disturbances import PAPER_DISTURBANCE, JointDisturbance
+from tdcflc.sim.metrics import joint_metrics, total_variation
+from tdcflc.sim.runner import ControlGroup, Reference, SimOptions, simulate
+
+JOINTS = ("shoulder", "elbow")
+ONE_DOF = """
+<mujoco><option timestep="0.001" gravity="0 0 0" integrator="Euler"/>
+  <worldbody><body><joint name="j" type="hinge" axis="0 1 0" armature="0.02"/>
+    <geom type="sphere" size="0.01" mass="1e-6"/></body></worldbody>
+  <actuator><motor joint="j"/></actuator></mujoco>
+"""
+
+
+class Zero:
+    """A controller that applies no torque (for passive physics checks)."""
+
+    def __init__(self, n):
+        self.n, self.s, self.last_correction, self._o = n, np.zeros(n), np.zeros(n), np.zeros(n)
+
+    def reset(self, q, qd, tau=None):
+        pass
+
+    def torque(self, q, qd, q_ref, qd_ref, qdd_ref, tau_applied=None):
+        return self._o
+
+
+def _arm_run(seed=0, mbar=0.01, dist=None, limit=None, duration=1.0, gain=0.0):
+    model = arm_model(limit_nm=limit)
+    ref = sine_reference(JOINTS, duration_s=duration)
+    ctl = StandinTDC(2, mbar=mbar, dt=1e-3, gain=gain)
+    return simulate(
+        model, ref, [ControlGroup(joints=JOINTS, controller=ctl)],
+        rng=np.random.default_rng(seed), disturbances=dist or {},
+    )  # fmt: skip
+
+
+def test_viscous_disturbance_decays_velocity_like_the_analytic_solution():
+    """A free hinge of inertia I with only -b qd applied: qd(t) = qd0 exp(-b t / I); the explicit
+    torque makes one Euler step exact: qd_k = qd0 (1 - b dt / I)^k."""
+    model = mujoco.MjModel.from_xml_string(ONE_DOF)
+    inertia = 0.02 + 1e-6 * 0.4e-4  # armature + sphere (2/5 m r^2)
+    b = 0.05
+    ref = sine_reference(("j",), duration_s=1.0, amp=0.0)
+    r = simulate(
+        model, ref, [ControlGroup(joints=("j",), controller=Zero(1))],
+        rng=np.random.default_rng(0),
+        disturbances={"j": JointDisturbance(viscous_nm_s_rad=b)},
+        initial_qvel=np.array([1.0]),
+        options=SimOptions(criteria=FailureCriteria(max_abs_error_rad=100.0)),
+    )  # fmt: skip
+    assert r.complete
+    k = np.arange(r.n_done)
+    np.testing.assert_allclose(r.qd[:, 0], (1 - b * 1e-3 / inertia) ** k, rtol=1e-9)
+    np.testing.assert_allclose(r.qd[:, 0], np.exp(-b * r.t_s / inertia), rtol=4e-3)
+    np.testing.assert_allclose(r.viscous[:, 0], -b * r.qd[:, 0])
+
+
+def test_coulomb_torque_in_the_loop_opposes_the_logged_velocity():
+    r = _arm_run(dist={"shoulder": PAPER_DISTURBANCE})
+    qd = r.qd[:, 0]
+    moving = qd != 0
+    np.testing.assert_array_equal(r.coulomb[moving, 0], -3.0 * np.sign(qd[moving]))
+    assert np.all(r.coulomb[:, 1] == 0) and np.all(r.noise[:, 1] == 0)
+    assert np.var(r.noise[:, 0]) == pytest.approx(10.0, rel=0.15)  # 0.01 / 1 ms
+
+
+def test_same_seed_same_run_other_seed_other_noise():
+    dist = {"shoulder": PAPER_DISTURBANCE, "elbow": PAPER_DISTURBANCE}
+    a, b, c = (_arm_run(seed=s, dist=dist) for s in (3, 3, 4))
+    for name in ("q", "tau_cmd", "tau_applied", "noise", "s"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert not np.array_equal(a.q, c.q)
+
+
+def test_tdc_tracks_and_the_tde_reads_the_applied_torque():
+    r = _arm_run(mbar=0.01)
+    assert r.complete and r.n_done == 1001
+    # 0.3 rad sine at 1 Hz: the error stays below 1 % of the amplitude
+    assert joint_metrics(r.error[:, 0], r.tau_applied[:, 0])["rms_error_rad"] < 3e-3
+    # with a limit the applied torque is the clamped command, and it is what the log holds
+    lim = _arm_run(mbar=0.01, limit=1.5)
+    assert lim.complete
+    np.testing.assert_allclose(lim.tau_applied, np.clip(lim.tau_cmd, -1.5, 1.5), atol=1e-12)
+    assert np.mean(np.abs(lim.tau_cmd) > 1.5) > 0.1
+
+
+def test_mbar_far_too_large_is_reported_as_diverged():
+    r = _arm_run(mbar=1.0)
+    assert r.status == "diverged"
+    assert r.failure is not None and r.failure.joint in JOINTS
+    assert r.failure.time_s < 0.05
+    assert r.n_done < r.n_steps_planned
+    assert math.isfinite(r.failure.time_s)
+
+
+def test_fall_is_detected_with_when_and_why():
+    model = drop_model()
+    ref = sine_reference(("hinge",), duration_s=1.0, amp=0.0)
+    r = simulate(
+        model, ref, [ControlGroup(joints=("hinge",), controller=Zero(1))],
+        rng=np.random.default_rng(0), options=SimOptions(foot_geoms=None),
+    )  # fmt: skip
+    assert r.status == "fell" and r.failure.joint == "base"
+    assert "height" in r.failure.reason
+    # free fall from 0.5 m to 70 % of it: t = sqrt(2 * 0.15 / g) = 0.175 s
+    assert r.failure.time_s == pytest.approx(math.sqrt(2 * 0.15 / 9.81), abs=0.003)
+
+
+def test_support_change_restarts_s():
+    model = arm_model()
+    ref = sine_reference(JOINTS, duration_s=0.3)
+    sup = np.array(["double"] * 100 + ["left"] * 100 + ["double"] * 101)
+    ref = Reference(t_s=ref.t_s, joint_names=JOINTS, q=ref.q, qd=ref.qd, qdd=ref.qdd, support=sup)
+    ctl = StandinTDC(2, mbar=0.01, dt=1e-3, gain=20.0)
+    r = simulate(
+        model, ref, [ControlGroup(joints=JOINTS, controller=ctl, reset_on_support_change=True)],
+        rng=np.random.default_rng(0),
+    )  # fmt: skip
+    assert ctl.n_resets == 3  # start + two changes
+    for k in (0, 100, 200):  # eq. (14) restarted at k: s_k = (K_D ed_k + K_P e_k) L
+        ed = r.qd_ref[k] - r.qd[k]
+        np.testing.assert_allclose(r.s[k], (20.0 * ed + 100.0 * r.error[k]) * 1e-3, atol=1e-15)
+    assert np.all(np.abs(r.s[99]) > np.abs(r.s[100]))
+
+
+def test_bad_input_is_refused_before_running():
+    model = arm_model()
+    ref = sine_reference(JOINTS, duration_s=0.2)
+    grp = [ControlGroup(joints=JOINTS, controller=StandinTDC(2, mbar=0.01, dt=1e-3))]
+    rng = np.random.default_rng(0)
+    with pytest.raises(ParameterError, match="whole multiple"):
+        simulate(model, ref, grp, rng=rng, options=SimOptions(control_dt_s=1.5e-3))
+    with pytest.raises(ParameterError, match="exceeds the reference"):
+        simulate(model, ref, grp, rng=rng, options=SimOptions(duration_s=1.0))
+    with pytest.raises(LookupNameError, match="wrist"):
+        bad = [ControlGroup(joints=("wrist",), controller=StandinTDC(1, mbar=0.01, dt=1e-3))]
+        simulate(model, ref, bad, rng=rng)
+    with pytest.raises(LookupNameError, match="not under control"):
+        simulate(model, ref, grp, rng=rng, disturbances={"knee": PAPER_DISTURBANCE})
+    with pytest.raises(ParameterError, match="n=1"):
+        simulate(model, ref, [ControlGroup(joints=JOINTS, controller=StandinTDC(1, mbar=0.01,
+                 dt=1e-3))], rng=rng)  # fmt: skip
+    with pytest.raises(ParameterError, match="shape"):
+        Reference(t_s=ref.t_s, joint_names=JOINTS, q=ref.q[:, :1], qd=ref.qd, qdd=ref.qdd)
+
+
+def test_metrics_against_hand_values():
+    e = np.array([0.0, 0.1, -0.2, 0.1])
+    tau = np.array([0.0, 1.0, -1.0, 0.5])
+    m = joint_metrics(e, tau)
+    assert m["rms_error_rad"] == pytest.approx(math.sqrt(0.06 / 4))
+    assert m["max_error_deg"] == pytest.approx(math.degrees(0.2))
+    assert m["torque_tv_nm"] == pytest.approx(1.0 + 2.0 + 1.5)
+    assert total_variation(np.zeros(1)) == 0.0
