@@ -268,3 +268,8 @@ def test_export_round_trip(tmp_path):
     assert (m.nq, m.nv, m.nu, m.nbody) == (ref.nq, ref.nv, ref.nu, ref.nbody)
     np.testing.assert_array_equal(m.body_mass, ref.body_mass)
     np.testing.assert_array_equal(m.key_qpos, ref.key_qpos)
+
+
+def test_build_rejects_wrong_params_type():
+    with pytest.raises(ParameterError, match="RobotParams"):
+        build_model({"armature_kgm2": 0.01})

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from tdcflc.cli import main
-from tdcflc.errors import LookupNameError, RenderingUnavailableError
+from tdcflc.errors import LookupNameError, ParameterError, RenderingUnavailableError
 from tdcflc.robot import build_model, key_qpos
 
 
@@ -35,6 +35,8 @@ def test_render_pose_and_frames():
     assert len(frames) == 2 and np.abs(frames[0].astype(int) - frames[1]).sum() > 0
     with pytest.raises(LookupNameError, match="track"):
         render_pose(m, q, camera="top")
+    with pytest.raises(ParameterError, match="nq=31"):
+        render_frames(m, np.zeros((3, 24)))  # raised at the call, before any frame
 
 
 def test_no_backend_gives_a_clear_error():

@@ -20,7 +20,7 @@ import xml.etree.ElementTree as ET
 import mujoco
 import numpy as np
 
-from tdcflc.errors import LookupNameError
+from tdcflc.errors import LookupNameError, ParameterError
 from tdcflc.robot.dimensions import DARWIN_LEG
 from tdcflc.robot.joints import JOINT_NAMES
 from tdcflc.robot.links import LINKS, WRIST_BELOW_ELBOW_M, LinkInertia
@@ -517,7 +517,11 @@ def straight_torso_height_m() -> float:
 
 def build_mjcf(params: RobotParams | None = None, *, fixed_base: bool = False) -> str:
     """The MJCF text of the humanoid. ``fixed_base=True`` welds the torso to the world."""
-    return _Builder(params or RobotParams()).build(bool(fixed_base))
+    if params is None:
+        params = RobotParams()
+    elif not isinstance(params, RobotParams):
+        raise ParameterError(f"params must be a RobotParams or None, got {type(params).__name__}")
+    return _Builder(params).build(bool(fixed_base))
 
 
 def build_model(params: RobotParams | None = None, *, fixed_base: bool = False) -> mujoco.MjModel:

@@ -112,9 +112,12 @@ def render_frames(
     width: int = 640,
     height: int = 480,
 ) -> Iterator[np.ndarray]:
-    """Yield one (height, width, 3) uint8 RGB frame per qpos (kinematics only, no dynamics)."""
-    import mujoco
+    """Iterator of (height, width, 3) uint8 RGB frames, one per qpos (kinematics only).
 
+    The camera, the frame size, an array's shape and the GL backend are checked when this is
+    called (a bad input or a missing backend raises here, before any frame); the frames are
+    rendered as the iterator is consumed.
+    """
     _check_camera(model, camera)
     qs = qpos_sequence
     if isinstance(qs, np.ndarray):
@@ -123,6 +126,12 @@ def render_frames(
                 f"qpos_sequence must have shape (T, nq={model.nq}), got {qs.shape}"
             )
     renderer = _renderer(model, width, height)
+    return _frames(model, qs, renderer, camera)
+
+
+def _frames(model, qs, renderer, camera) -> Iterator[np.ndarray]:
+    import mujoco
+
     data = mujoco.MjData(model)
     try:
         for q in qs:
