@@ -118,6 +118,11 @@ def test_double_support_rms_is_over_double_support_samples_only():
     fig = F.double_support_torques_figure(T, left, right, support, names)
     titles = [ax.get_title() for ax in fig.axes]
     assert "hip_roll: double-support RMS L 2, R 2 N m" in titles
+    fig = F.double_support_torques_figure(T, left, right, support, names, torque_limit_nm=2.0)
+    titles = [ax.get_title() for ax in fig.axes]
+    # 2 N m is the limit: saturated during all of double support (the 10 N m outside ignored)
+    assert "hip_roll: double-support RMS L 2, R 2 N m, at limit L 100%, R 100%" in titles
+    assert "hip_yaw: double-support RMS L 0, R 0 N m, at limit L 0%, R 0%" in titles
     with pytest.raises(ParameterError, match="tau_right_leg"):
         F.double_support_torques_figure(T, left, right[:, :5], support, names)
 

@@ -150,6 +150,12 @@ def total_variation(x: np.ndarray) -> float:
     return float(np.abs(np.diff(a)).sum()) if a.size > 1 else 0.0
 
 
+def at_limit_fraction(tau: np.ndarray, limit_nm: float, *, tol: float = 0.02) -> float:
+    """Fraction of samples with |tau| >= (1 - tol) * limit (saturated, e.g. by wind-up)."""
+    a = np.asarray(tau, dtype=float)
+    return float(np.mean(np.abs(a) >= (1.0 - tol) * limit_nm)) if a.size else 0.0
+
+
 def rms(x: np.ndarray) -> float:
     """sqrt(mean(x^2))."""
     return float(np.sqrt(np.mean(np.square(np.asarray(x, dtype=float)))))
@@ -449,7 +455,8 @@ def double_support_torques_figure(
 
     Wind-up of internal forces in the closed chain of double support shows as the two legs'
     torques of a joint pair drifting apart (or to the limit) while the shading is on. Each panel's
-    title gives the RMS torque of both legs over the double-support samples.
+    title gives the RMS torque of both legs over the double-support samples and, with
+    ``torque_limit_nm``, the fraction of those samples within 2 % of the limit.
     """
     tt = _time(t)
     names = [str(j) for j in joint_names]
@@ -474,6 +481,10 @@ def double_support_torques_figure(
                     ax.axhline(sign * torque_limit_nm, color="#000000", ls=":", lw=0.8)
             if ds.any():
                 extra = f": double-support RMS L {rms(L[ds, k]):.3g}, R {rms(R[ds, k]):.3g} N m"
+                if torque_limit_nm is not None:
+                    at_l = at_limit_fraction(L[ds, k], torque_limit_nm)
+                    at_r = at_limit_fraction(R[ds, k], torque_limit_nm)
+                    extra += f", at limit L {at_l:.0%}, R {at_r:.0%}"
             else:
                 extra = " (no double support)"
             ax.set_title(name + extra, fontsize=8)
@@ -483,7 +494,7 @@ def double_support_torques_figure(
         for ax in axes[-ncols:]:
             ax.set_xlabel("time [s]")
         fig.suptitle("leg torques, left against right (grey: double support)")
-        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside upper center", ncols=4)
+        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncols=5)
     return _finish(fig, out)
 
 
