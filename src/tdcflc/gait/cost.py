@@ -41,7 +41,8 @@ class CostWeights:
 
     knee_margin_rad: float = float(np.deg2rad(10.0))
     zmp_margin_m: float = 0.012
-    """Margin used in the cost: 2 mm more than the check margin, for the coarse cost grid."""
+    """Margin used in the cost: 2 mm more than the 10 mm checked on the shipped 1 ms files,
+    since the cost sees the ZMP every 30 ms only."""
     knee: float = 1e4
     """Per rad² of knee angle below the margin."""
     foot: float = 1e4
@@ -83,7 +84,7 @@ class GaitProblemSpec:
     weights: CostWeights = field(default_factory=CostWeights)
     dt_s: float = 0.01
     """Sample period of the cost evaluation [s] (the shipped trajectory uses 1 ms)."""
-    zmp_stride: int = 2
+    zmp_stride: int = 3
     """The multibody ZMP is evaluated on every ``zmp_stride``-th cost sample."""
 
 

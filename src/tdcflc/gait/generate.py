@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict
+from dataclasses import asdict, replace
 
 import mujoco
 import numpy as np
@@ -58,6 +58,17 @@ def make_trajectory(
     )  # fmt: skip
 
 
+def proxy_plan(plan: GaitPlan) -> GaitPlan:
+    """The shortest plan with every distinct step of ``plan``, for the PSO cost.
+
+    The parameters are shared by all steps and every middle step is the same motion (mirrored),
+    so a walk is optimized on its first step, one middle step and its closing step (3 steps);
+    the trajectory is then built for the whole plan. This keeps a cost evaluation under 5 ms.
+    """
+    keep = 3 if plan.close_last else 2
+    return replace(plan, n_steps=min(plan.n_steps, keep))
+
+
 def optimize_gait(
     plan: GaitPlan,
     *,
@@ -69,7 +80,7 @@ def optimize_gait(
 ) -> tuple[TangoParams, PSOResult]:
     """Run the PSO on the cost of ``plan``; the default parameters seed one particle."""
     settings = settings or PSOSettings()
-    spec = GaitProblemSpec(plan=plan, dt_s=spec_dt_s)
+    spec = GaitProblemSpec(plan=proxy_plan(plan), dt_s=spec_dt_s)
     rng = np.random.default_rng(seed)
     x0 = TangoParams().to_vector()
     t0 = time.perf_counter()
@@ -82,7 +93,8 @@ def optimize_gait(
         res = pso_minimize(problem, PARAM_BOUNDS, rng=rng, settings=settings, x0=x0,
                            callback=progress, seed=seed)  # fmt: skip
     res.extra.update({"wall_time_s": time.perf_counter() - t0, "workers": workers,
-                      "param_names": list(PARAM_NAMES)})  # fmt: skip
+                      "param_names": list(PARAM_NAMES), "cost_plan_n_steps": spec.plan.n_steps,
+                      "cost_dt_s": spec.dt_s, "cost_zmp_stride": spec.zmp_stride})  # fmt: skip
     return TangoParams.from_vector(res.x), res
 
 
