@@ -42,11 +42,13 @@ def main() -> None:
         t_cost = median_time(lambda p=problem, it=it: p.cost(next(it)), 60)
         p0 = TangoParams()
         spec = problem.spec
-        t_motion = median_time(lambda: build_motion(p0, spec.plan, dt_s=spec.dt_s), 30)
+        t_motion = median_time(
+            lambda p0=p0, spec=problem.spec: build_motion(p0, spec.plan, dt_s=spec.dt_s), 30
+        )
         mo = build_motion(p0, spec.plan, dt_s=spec.dt_s)
         t_ik = median_time(lambda mo=mo, p=problem: joint_motion(mo, p.upper_body), 30)
         jm = joint_motion(mo, problem.upper_body)
-        t_zmp = median_time(lambda p=problem, jm=jm: p.zmp.of_motion(jm, spec.zmp_stride), 30)
+        t_zmp = median_time(lambda p=problem, jm=jm: p.zmp.of_motion(jm, p.spec.zmp_stride), 30)
         n_zmp = len(range(0, len(jm.t), spec.zmp_stride))
         rows.append(
             f"| {plan.name} | {len(mo.t)} | {t_cost * 1e3:.2f} | {t_motion * 1e3:.2f} | "
