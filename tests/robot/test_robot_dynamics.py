@@ -160,3 +160,27 @@ def test_one_step_response_is_inverse_mass_in_free_air():
     assert m.dof_frictionloss[0] == 0.025  # the caller's model is untouched
     mc = copy.copy(m)
     assert mc.nv == m.nv
+
+
+def test_cop_moves_as_static_equilibrium_demands_under_a_push():
+    """Constant 1 N forward push at the torso CoM: p_x = x_com + F z_push / (m g) at rest."""
+    m = build_model()
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("embrace").id)
+    qi, di = joint_qpos_indices(m), joint_dof_indices(m)
+    q0 = d.qpos[qi].copy()
+    torso = m.body("torso").id
+    push_n = 1.0
+    for _ in range(1500):
+        d.xfrc_applied[torso, 0] = push_n  # world frame, at the torso's CoM
+        d.ctrl[:] = KP * (q0 - d.qpos[qi]) - KD * d.qvel[di]
+        mujoco.mj_step(m, d)
+    mujoco.mj_forward(m, d)
+    assert np.abs(d.qvel).max() < 1e-3  # at rest
+    cop, fz, _ = centre_of_pressure(m, d)
+    mg = m.body_subtreemass[torso] * 9.81
+    np.testing.assert_allclose(fz, mg, rtol=2e-3)
+    want_x = d.subtree_com[torso][0] + push_n * d.xipos[torso][2] / mg
+    np.testing.assert_allclose(cop[0], want_x, atol=2e-4)
+    assert want_x - d.subtree_com[torso][0] > 0.009  # the push moved the CoP by ~1 cm
+    np.testing.assert_allclose(sole_sensor_cop(m, d)[0], cop, atol=1e-6)

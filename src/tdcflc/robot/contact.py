@@ -71,22 +71,25 @@ def centre_of_pressure(model: mujoco.MjModel, data: mujoco.MjData):
 def sole_sensor_cop(model: mujoco.MjModel, data: mujoco.MjData):
     """CoP from the ``<contact reduce="netforce">`` sole sensors (computed in C, cheaper).
 
+    Each sensor gives the foot's net contact wrench (force F, torque T, world frame) at the
+    force-weighted contact centroid p. That centroid weighs the contacts by their whole force,
+    friction included, so it is not the CoP under tangential load; the CoP is the point of the
+    contact plane where the wrench has no horizontal torque: c = p + (-T_y, T_x) / F_z.
     Same return value as :func:`centre_of_pressure`; ``ncon`` is the sensor's match count.
     """
     per_foot = {}
     total = 0.0
     moment = np.zeros(2)
     for s, prefix in zip(SIDES, "lr", strict=True):
-        v = data.sensor(f"{prefix}_sole_cop").data  # found, force (3, world), pos (3)
-        fn = float(v[3]) if v[0] > 0 else 0.0
-        fn = max(fn, 0.0)
-        per_foot[s] = {
-            "force_n": fn,
-            "cop_xy": v[4:6].copy() if fn > 0 else np.full(2, np.nan),
-            "ncon": int(v[0]),
-        }
-        total += fn
-        moment += fn * v[4:6] if fn > 0 else 0.0
+        v = data.sensor(f"{prefix}_sole_cop").data  # found, force (3), torque (3), pos (3)
+        fz = float(v[3]) if v[0] > 0 else 0.0
+        if fz > 0.0:
+            cop = v[7:9] + np.array([-v[5], v[4]]) / fz
+            moment += fz * cop
+            total += fz
+        else:
+            cop = np.full(2, np.nan)
+        per_foot[s] = {"force_n": max(fz, 0.0), "cop_xy": cop, "ncon": int(v[0])}
     cop = moment / total if total > 0 else np.full(2, np.nan)
     return cop, float(total), per_foot
 

@@ -465,7 +465,7 @@ class _Builder:
                 geom2=f"{s}_sole",
                 num="1",
                 reduce="netforce",
-                data="found force pos",
+                data="found force torque pos",
             )
         ET.SubElement(sens, "framequat", name="imu_quat", objtype="site", objname="imu")
         ET.SubElement(sens, "gyro", name="imu_gyro", site="imu")
