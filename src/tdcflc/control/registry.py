@@ -51,13 +51,16 @@ class CorrectionDesign:
         flc_u_scale: S_u [rad/s^2], |fuzzy(s)| at saturated err.
     """
 
-    ivf_gain: float = 30.0
-    tsm_gain: float = 5.0
-    tsm_power: float = 0.5
-    flc_gain: float = 2.0
-    flc_s_scale: float = 0.05
-    flc_ds_scale: float = 0.005
-    flc_u_scale: float = 1.0
+    # Designed by benchmarks/ankle_1dof.py (grid search, training seeds 1000-1003, 1-DOF ankle
+    # M = 0.05 kg m^2, Mbar = 0.0375, the paper's disturbance; min RMS error with a torque total
+    # variation <= 1.25 x plain TDC). See docs/control.md before using them on another plant.
+    ivf_gain: float = 199.52623149688807  # 10**2.3, on the 31-point log grid 1-1000
+    tsm_gain: float = 140.0
+    tsm_power: float = 0.8
+    flc_gain: float = 2.0  # the paper's K
+    flc_s_scale: float = 2.0
+    flc_ds_scale: float = 0.3
+    flc_u_scale: float = 50.0
 
     def __post_init__(self) -> None:
         for name in ("ivf_gain", "tsm_gain", "flc_gain"):
