@@ -42,7 +42,10 @@ def machine_line() -> str:
 
 def write_section(name: str, title: str, body: str) -> Path:
     """Replace (or append) the section ``name`` of RESULTS.md with ``title`` and ``body``."""
-    block = f"<!-- BEGIN {name} -->\n## {title}\n\n{machine_line()}\n\n{body.rstrip()}\n<!-- END {name} -->\n"
+    block = (
+        f"<!-- BEGIN {name} -->\n## {title}\n\n{machine_line()}\n\n"
+        f"{body.rstrip()}\n<!-- END {name} -->\n"
+    )
     lock_path = RESULTS.with_suffix(".lock")
     with open(lock_path, "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)

@@ -4,7 +4,6 @@ import subprocess
 import sys
 
 import tdcflc
-from tdcflc.cli import main
 from tdcflc.errors import LookupNameError, TdcflcError
 from tdcflc.robot.joints import JOINT_NAMES, joint_index
 
@@ -36,3 +35,5 @@ def test_cli_help_runs():
         [sys.executable, "-m", "tdcflc.cli", "--help"], capture_output=True, text=True, check=True
     )
     assert "tdcflc" in out.stdout
+    for command in ("reproduce", "fis", "model", "gait"):
+        assert command in out.stdout, f"command {command!r} missing from --help"

@@ -51,7 +51,7 @@ class LegGeometry:
         return np.array([x, y if side == "left" else -y, z])
 
     def foot_centre_in_ankle(self, side: str) -> np.ndarray:
-        """Sole centre of the ``"left"`` or ``"right"`` foot in the ankle frame, on the sole plane [m]."""
+        """Sole centre of the ``"left"``/``"right"`` foot in the ankle frame, on the sole [m]."""
         x, y = self.foot_centre_in_ankle_m
         return np.array([x, y if side == "left" else -y, -self.ankle_to_sole_m])
 

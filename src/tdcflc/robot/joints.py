@@ -17,7 +17,7 @@ LEG_JOINTS: Final = ("hip_yaw", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pi
 """The six leg joints, from the pelvis down (DARWIN-OP order)."""
 
 ARM_JOINTS: Final = ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow_pitch", "wrist_yaw")
-"""The five arm joints: DARWIN-OP's three plus the paper's two added ones (shoulder yaw, wrist yaw)."""
+"""The five arm joints: DARWIN-OP's three plus the paper's two added (shoulder and wrist yaw)."""
 
 NECK_JOINTS: Final = ("neck_yaw", "neck_pitch")
 
@@ -37,7 +37,8 @@ UPPER_BODY: Final = LEFT_ARM + RIGHT_ARM + NECK_JOINTS
 ADDED_JOINTS: Final = ("l_shoulder_yaw", "l_wrist_yaw", "r_shoulder_yaw", "r_wrist_yaw")
 """The four joints the paper adds to DARWIN-OP's 20 for embracing a partner."""
 
-assert N_JOINTS == 24  # noqa: S101  (module invariant, checked at import)
+if N_JOINTS != 24:  # module invariant, checked at import
+    raise ImportError(f"expected 24 joints, found {N_JOINTS}")
 
 
 def joint_index(name: str) -> int:
