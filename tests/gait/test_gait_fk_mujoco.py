@@ -38,3 +38,28 @@ def test_fk_matches_mujoco_bodies_and_sole_site(model, side):
         np.testing.assert_allclose(in_torso(d.site(f"{s}_sole").xpos), pts["sole"], atol=1e-9)
         np.testing.assert_allclose(r_t.T @ d.body(f"{s}_foot").xmat.reshape(3, 3), r_ankle,
                                    atol=1e-9)  # fmt: skip
+
+
+@pytest.mark.parametrize("name", ["one-step", "walk"])
+def test_shipped_files_in_mujoco_have_flat_soles_on_the_floor(name):
+    """MuJoCo's kinematics of the stored base pose (w-x-y-z) and joint angles: support soles
+    on z = 0 and flat, swing soles above the floor, matching our world-frame FK."""
+    from tdcflc.gait.conditions import feet_in_world
+    from tdcflc.gait.trajectory import default_trajectory
+
+    tr = default_trajectory(name)
+    m = build_model()
+    d = mujoco.MjData(m)
+    feet = feet_in_world(tr)
+    for k in range(0, len(tr), 97):
+        d.qpos[:] = np.concatenate([tr.base_pos[k], tr.base_quat[k], tr.q[k]])
+        mujoco.mj_kinematics(m, d)
+        for side in ("left", "right"):
+            site = d.site(f"{side[0]}_sole")
+            np.testing.assert_allclose(site.xpos, feet[side]["sole"][k], atol=1e-9)
+            np.testing.assert_allclose(site.xmat.reshape(3, 3), np.eye(3), atol=1e-9)
+            on_floor = tr.support[k] in (side, "double")
+            if on_floor:
+                assert abs(site.xpos[2]) < 1e-9
+            else:
+                assert site.xpos[2] >= 0.0

@@ -80,3 +80,15 @@ def test_process_pool_gives_the_same_result_as_serial():
     b = optimized_trajectory(ONE_STEP, seed=4, settings=s, workers=2)
     assert a.meta["optimizer"]["history"] == b.meta["optimizer"]["history"]
     np.testing.assert_array_equal(a.q, b.q)
+
+
+def test_custom_bounds_allow_an_upright_torso():
+    from tdcflc.gait.parameterization import PARAM_BOUNDS
+
+    b = PARAM_BOUNDS.copy()
+    b[0] = [0.0, 0.0 + 1e-9]  # lean fixed at (essentially) zero
+    tr = optimized_trajectory(ONE_STEP, seed=1, settings=PSOSettings(particles=3, iterations=1),
+                              bounds=b)  # fmt: skip
+    assert tr.meta["params"]["lean_deg"] < 1e-8
+    with pytest.raises(ParameterError, match="bounds must have shape"):
+        optimized_trajectory(ONE_STEP, seed=1, bounds=b[:3])

@@ -74,8 +74,13 @@ def _check(args: argparse.Namespace) -> int:
     for key, value in traj.meta.get("cost_terms", {}).items():
         print(f"  cost.{key:35s} {value:.6g}")
     if args.replay:
-        from tdcflc.gait.replay import replay
+        from tdcflc.gait.replay import replay, support_feedforward
+        from tdcflc.robot.joints import JOINT_NAMES
+        from tdcflc.robot.model import build_model
 
+        tau = np.abs(support_feedforward(build_model(), traj)).max(axis=0)
+        j = int(np.argmax(tau))
+        print(f"  largest inverse-dynamics joint torque: {tau[j]:.3f} N m ({JOINT_NAMES[j]})")
         r = replay(traj)
         ss = traj.support != "double"
         err = np.linalg.norm(r.cop - traj.zmp, axis=1)

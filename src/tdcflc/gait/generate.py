@@ -28,12 +28,14 @@ def make_trajectory(
     *,
     model: mujoco.MjModel | None = None,
     meta: dict | None = None,
+    bounds: np.ndarray | None = None,
 ) -> Trajectory:
     """The trajectory of ``params`` on ``plan`` at 1 ms, with its multibody ZMP and CoM.
 
-    Raises ParameterError if a foot pose is out of reach somewhere.
+    Raises ParameterError if a parameter is outside ``bounds`` (default PARAM_BOUNDS) or a
+    foot pose is out of reach somewhere.
     """
-    params.check()
+    params.check(bounds)
     problem = GaitProblem(GaitProblemSpec(plan=plan), model)
     terms, s = problem.evaluate(params, dt_s=DT_S)
     jm, motion = s["joints"], s["motion"]
@@ -77,20 +79,25 @@ def optimize_gait(
     workers: int = 1,
     spec_dt_s: float = 0.01,
     progress: Callable[[int, float], None] | None = None,
+    bounds: np.ndarray | None = None,
 ) -> tuple[TangoParams, PSOResult]:
-    """Run the PSO on the cost of ``plan``; the default parameters seed one particle."""
+    """Run the PSO on the cost of ``plan`` inside ``bounds`` (default PARAM_BOUNDS, (7, 2));
+    the default parameters (clipped to the bounds) seed one particle."""
+    b = PARAM_BOUNDS if bounds is None else np.asarray(bounds, dtype=float)
+    if b.shape != PARAM_BOUNDS.shape:
+        raise ParameterError(f"bounds must have shape {PARAM_BOUNDS.shape}, got {b.shape}")
     settings = settings or PSOSettings()
     spec = GaitProblemSpec(plan=proxy_plan(plan), dt_s=spec_dt_s)
     rng = np.random.default_rng(seed)
-    x0 = TangoParams().to_vector()
+    x0 = np.clip(TangoParams().to_vector(), b[:, 0], b[:, 1])
     t0 = time.perf_counter()
     if workers > 1:
         with ParallelGaitProblem(spec, workers) as problem:
-            res = pso_minimize(problem, PARAM_BOUNDS, rng=rng, settings=settings, x0=x0,
+            res = pso_minimize(problem, b, rng=rng, settings=settings, x0=x0,
                                callback=progress, seed=seed)  # fmt: skip
     else:
         problem = GaitProblem(spec)
-        res = pso_minimize(problem, PARAM_BOUNDS, rng=rng, settings=settings, x0=x0,
+        res = pso_minimize(problem, b, rng=rng, settings=settings, x0=x0,
                            callback=progress, seed=seed)  # fmt: skip
     res.extra.update({"wall_time_s": time.perf_counter() - t0, "workers": workers,
                       "param_names": list(PARAM_NAMES), "cost_plan_n_steps": spec.plan.n_steps,
@@ -105,9 +112,12 @@ def optimized_trajectory(
     settings: PSOSettings | None = None,
     workers: int = 1,
     progress: Callable[[int, float], None] | None = None,
+    bounds: np.ndarray | None = None,
 ) -> Trajectory:
-    """PSO then :func:`make_trajectory`; the sidecar records the seed and the history."""
+    """PSO then :func:`make_trajectory`; the sidecar records the seed, bounds and history."""
     params, res = optimize_gait(plan, seed=seed, settings=settings, workers=workers,
-                                progress=progress)  # fmt: skip
-    meta = {"seed": seed, "optimizer": {"method": "pso", **res.to_dict(), **res.extra}}
-    return make_trajectory(params, plan, meta=meta)
+                                progress=progress, bounds=bounds)  # fmt: skip
+    b = PARAM_BOUNDS if bounds is None else np.asarray(bounds, dtype=float)
+    meta = {"seed": seed, "param_bounds": b.tolist(),
+            "optimizer": {"method": "pso", **res.to_dict(), **res.extra}}  # fmt: skip
+    return make_trajectory(params, plan, meta=meta, bounds=b)

@@ -65,8 +65,10 @@ class TangoParams:
             raise ParameterError(f"parameter vector must have shape ({len(names)},), got {x.shape}")
         return cls(**{n: float(v) for n, v in zip(names, x, strict=True)})
 
-    def check(self) -> TangoParams:
-        lo, hi = PARAM_BOUNDS[:, 0], PARAM_BOUNDS[:, 1]
+    def check(self, bounds: np.ndarray | None = None) -> TangoParams:
+        """Raise ParameterError if a value is outside ``bounds`` (default PARAM_BOUNDS)."""
+        b = PARAM_BOUNDS if bounds is None else np.asarray(bounds, dtype=float)
+        lo, hi = b[:, 0], b[:, 1]
         x = self.to_vector()
         for f, v, a, b in zip(fields(self), x, lo, hi, strict=True):
             if not (np.isfinite(v) and a <= v <= b):
