@@ -181,7 +181,13 @@ class RunDir:
                     "run); remove it or pass overwrite=True"
                 )
             shutil.rmtree(run.path)
-        run.path.mkdir()
+        try:
+            run.path.mkdir()  # atomic: of two runs racing for one name, one gets it
+        except FileExistsError:
+            raise ParameterError(
+                f"unfinished run folder {str(run.path)!r} was just created by another run; "
+                "choose another name"
+            ) from None
         return run
 
     # -- context manager ---------------------------------------------------------------------
