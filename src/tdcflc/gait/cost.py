@@ -112,7 +112,6 @@ def gait_terms(
         m = motion.support == ("right" if side == "left" else "left")
         if np.any(m):
             sole = sole_from_ankle(motion.ankle_pos[side][m], np.eye(3), side)
-            sole = sole - np.array([0.0, 0.0, 0.0])
             err2.append(np.sum((sole - motion.swing_ref[m]) ** 2, axis=1))
     e2 = np.concatenate(err2) if err2 else np.zeros(1)
     c_foot = w.foot * float(np.mean(e2))

@@ -287,14 +287,12 @@ def build_motion(
     swing_ref = np.full((n, 3), np.nan)
     for side in ("left", "right"):
         x = np.zeros(n)
-        x_now = 0.0
         z = np.full(n, ankle_h)
         for i, sw, x0, x1 in swings:
             if sw != side:
                 continue
             m = ph == i
             x[ph > i] = x1
-            x_now = x1
             s = s_local[m]
             d = p.swing_delay
             x[m] = x0 + (x1 - x0) * min_jerk((s - d) / (1.0 - 2.0 * d))
@@ -305,8 +303,6 @@ def build_motion(
             swing_ref[m, 0] = x0 + (x1 - x0) * min_jerk(s) + geometry.foot_centre_in_ankle(side)[0]
             swing_ref[m, 1] = foot_y[side] + geometry.foot_centre_in_ankle(side)[1]
             swing_ref[m, 2] = REFERENCE_SWING_HEIGHT_M * 64.0 * s**3 * (1.0 - s) ** 3
-        del x_now
-        # before its first swing the foot is at x = 0 (already set)
         y = np.full(n, foot_y[side])
         ankle[side] = np.column_stack([x, y, z])
 
