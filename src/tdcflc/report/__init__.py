@@ -5,6 +5,7 @@
   per-joint errors (matplotlib Figures, 150 dpi, no pyplot).
 - :mod:`tdcflc.report.media`    Fig. 10 filmstrip and the walk video (mp4, GIF fallback).
 - :mod:`tdcflc.report.markdown` ``report.md`` from a ``results.json`` dict.
+- :mod:`tdcflc.report.schema`   the ``results.json`` contract and ``problems(results)``.
 - :mod:`tdcflc.report.fis_plots` Fig. 2-3 (written by the fuzzy part).
 
 Everything here takes plain numpy arrays and dicts, never simulator objects.

@@ -20,8 +20,9 @@ import numpy as np
 
 from tdcflc.errors import FileFormatError, ParameterError
 from tdcflc.report.rundir import atomic_open
+from tdcflc.report.schema import SCHEMA, problems
 
-SCHEMA = "tdcflc.results/1"
+MAX_SCHEMA_PROBLEMS_LISTED = 10
 
 EXPERIMENTS = ("paper-ankle", "whole-body")
 """The experiments a full run has, in report order (others found in the results follow)."""
@@ -517,7 +518,16 @@ def _experiments(results: Mapping[str, Any], key_joints: Mapping[str, Sequence[s
 
 
 def _messages(results: Mapping[str, Any]) -> list[str]:
-    msgs = results.get("messages") or []
+    msgs = list(results.get("messages") or [])
+    found = problems(results)
+    if found:
+        listed = found[:MAX_SCHEMA_PROBLEMS_LISTED]
+        more = len(found) - len(listed)
+        msgs.append(
+            f"results.json departs from schema {SCHEMA} in {len(found)} place(s): "
+            + "; ".join(listed)
+            + (f"; and {more} more" if more > 0 else "")
+        )
     out = ["## Messages", ""]
     out += [f"- {m}" for m in msgs] if msgs else ["None."]
     return [*out, ""]
