@@ -159,7 +159,7 @@ def _mapping(obj: Any, where: str) -> Mapping[str, Any]:
     return obj
 
 
-def compact_json(obj: Any, indent: int = 0, width: int = 96) -> str:
+def compact_json(obj: Any, indent: int = 0, width: int = 150) -> str:
     """Indented JSON whose small objects and lists stay on one line (shorter to read)."""
     flat = json.dumps(obj, sort_keys=True, default=str, ensure_ascii=False)
     if len(flat) + indent <= width or not isinstance(obj, (dict, list)) or not obj:
