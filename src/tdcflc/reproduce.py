@@ -103,31 +103,16 @@ def _stage(log: _Log, what: str, fn: Callable[[], object]):
 
 # --------------------------------------------------------------------------- stages
 def _fis_figures(run, figures: dict, log: _Log) -> None:
-    import importlib
-
-    try:
-        mod = importlib.import_module("tdcflc.report.fis_plots")
-    except ModuleNotFoundError:
-        raise ex.PartNotBuiltError("tdcflc.report.fis_plots not built yet") from None
-    fis = ex.need("tdcflc.fuzzy", "paper_fis")()
-    made = False
-    for key, names in (
-        ("fig2_membership", ("membership_figure", "fig2_membership", "plot_membership")),
-        (
-            "fig3_surface",
-            ("surface_figure", "fig3_surface", "plot_surface", "control_surface_figure"),
-        ),
+    membership_figure = ex.need("tdcflc.report.fis_plots", "membership_figure")
+    surface_figure = ex.need("tdcflc.report.fis_plots", "surface_figure")
+    paper_fis = ex.need("tdcflc.fuzzy", "paper_fis")
+    for key, fig in (
+        ("fig2_membership", membership_figure(paper_fis("paper"))),
+        ("fig3_surface", surface_figure(paper_fis("paper"))),
+        ("fig3_surface_sign_consistent", surface_figure(paper_fis("sign-consistent"))),
     ):
-        fn = next((getattr(mod, n) for n in names if hasattr(mod, n)), None)
-        if fn is None:
-            log(f"{key}: skipped, no figure function in tdcflc.report.fis_plots")
-            continue
-        fig = fn(fis)
         run.savefig(fig, f"{key}.png")
         figures[key] = f"{key}.png"
-        made = True
-    if not made:
-        raise ex.PartNotBuiltError("tdcflc.report.fis_plots has no figure functions yet")
 
 
 def _monte_carlo(opts: ReproduceOptions, log: _Log) -> tuple[dict, dict]:
@@ -324,14 +309,13 @@ def _walk_figures(
         save("joint_errors", F.joint_errors_figure(data))
 
     _stage(log, "joint_errors", errors)
-    hist = (getattr(traj, "meta", {}) or {}).get("pso_history") or (
-        getattr(traj, "meta", {}) or {}
-    ).get("convergence")
-    if hist is not None:
+    opt = (getattr(traj, "meta", {}) or {}).get("optimizer") or {}
+    if opt.get("history"):
+        curves = {"best": np.asarray(opt["history"], dtype=float)}
+        if opt.get("mean_history"):
+            curves["swarm mean"] = np.asarray(opt["mean_history"], dtype=float)
         _stage(
-            log,
-            "pso_convergence",
-            lambda: save("pso_convergence", F.convergence_figure({"walk": np.asarray(hist)})),
+            log, "pso_convergence", lambda: save("pso_convergence", F.convergence_figure(curves))
         )
     else:
         log("pso_convergence: skipped, the trajectory carries no PSO history")
