@@ -16,9 +16,20 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from tdcflc.errors import FileFormatError, ParameterError
+from tdcflc.report._mdformat import (
+    _DASH,
+    _RAD2DEG,
+    _code,
+    _mapping,
+    _mean,
+    _metric,
+    _num,
+    _ordered,
+    _stat,
+    _table,
+    compact_json,
+)
 from tdcflc.report.rundir import atomic_open
 from tdcflc.report.schema import SCHEMA, problems
 
@@ -59,6 +70,7 @@ MAX_TV_RATIO = 1.2
 FIGURE_CAPTIONS: dict[str, str] = {
     "fig2_membership": "Fig. 2: membership functions of err, Δerr and output",
     "fig3_surface": "Fig. 3: control surface of the FIS with all 21 rules",
+    "fig3_surface_sign_consistent": "Fig. 3 (ours): control surface, sign-consistent rule base",
     "fig6_disturbance": "Fig. 6: disturbance on the left ankle pitch over one step",
     "fig7_response_tdc": "Fig. 7: reference and response of the left ankle pitch under TDC",
     "fig8_response_tdc_flc": "Fig. 8: reference and response of the left ankle pitch under TDC-FLC",
@@ -85,94 +97,6 @@ METRICS = (
     ("torque TV [N m]", "torque_tv_nm", None),
 )
 """(column title, results key, rad key to convert from when the deg key is missing)."""
-_RAD2DEG = 180.0 / math.pi
-_DASH = "—"
-
-
-# -- small formatting helpers ------------------------------------------------------------------
-def _num(x: Any, digits: int = 4) -> str:
-    if x is None:
-        return _DASH
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        return _DASH
-    if not math.isfinite(v):
-        return _DASH
-    if v != 0.0 and not 1e-4 <= abs(v) < 1e7:
-        return f"{v:.{digits}g}"
-    # significant digits without exponent notation: 33620 rather than 3.362e+04
-    return str(
-        np.format_float_positional(v, precision=digits, unique=True, fractional=False, trim="-")
-    )
-
-
-def _stat(s: Any, scale: float = 1.0, digits: int = 4) -> str:
-    """``mean ± std`` of a ``{"mean": .., "std": ..}`` dict, times ``scale``; a dash if missing."""
-    if not isinstance(s, Mapping) or s.get("mean") is None:
-        return _DASH
-    mean = float(s["mean"]) * scale
-    std = s.get("std")
-    if std is None:
-        return _num(mean, digits)
-    return f"{_num(mean, digits)} ± {_num(float(std) * scale, 2)}"
-
-
-def _metric(m: Mapping[str, Any], key: str, rad_key: str | None, digits: int = 4) -> str:
-    """A joint metric as ``mean ± std``; deg is converted from rad when only rad exists."""
-    if m.get(key) is None and rad_key is not None and m.get(rad_key) is not None:
-        return _stat(m.get(rad_key), _RAD2DEG, digits)
-    return _stat(m.get(key), digits=digits)
-
-
-def _mean(s: Any) -> float | None:
-    if isinstance(s, Mapping) and s.get("mean") is not None:
-        v = float(s["mean"])
-        return v if math.isfinite(v) else None
-    return None
-
-
-def _code(name: Any) -> str:
-    return f"`{name}`"
-
-
-def _cell(text: Any) -> str:
-    return str(text).replace("|", "\\|").replace("\n", " ")
-
-
-def _table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in rows]
-    return [*lines, ""]
-
-
-def _ordered(keys: Sequence[str] | Mapping[str, Any], preferred: Sequence[str]) -> list[str]:
-    present = list(keys)
-    return [k for k in preferred if k in present] + [k for k in present if k not in preferred]
-
-
-def _mapping(obj: Any, where: str) -> Mapping[str, Any]:
-    if obj is None:
-        return {}
-    if not isinstance(obj, Mapping):
-        raise FileFormatError(f"results key {where!r} must be an object, got {type(obj).__name__}")
-    return obj
-
-
-def compact_json(obj: Any, indent: int = 0, width: int = 150) -> str:
-    """Indented JSON whose small objects and lists stay on one line (shorter to read)."""
-    flat = json.dumps(obj, sort_keys=True, default=str, ensure_ascii=False)
-    if len(flat) + indent <= width or not isinstance(obj, (dict, list)) or not obj:
-        return flat
-    pad = " " * (indent + 2)
-    if isinstance(obj, dict):
-        items = [
-            f"{pad}{json.dumps(str(k), ensure_ascii=False)}: {compact_json(v, indent + 2, width)}"
-            for k, v in sorted(obj.items(), key=lambda kv: str(kv[0]))
-        ]
-        return "{\n" + ",\n".join(items) + "\n" + " " * indent + "}"
-    items = [f"{pad}{compact_json(v, indent + 2, width)}" for v in obj]
-    return "[\n" + ",\n".join(items) + "\n" + " " * indent + "]"
 
 
 # -- sections ------------------------------------------------------------------------------------
