@@ -126,7 +126,10 @@ def zmp_cop_figure(
 def convergence_figure(
     history: Mapping[str, object], *, out: PathLike | None = None, log: bool | None = None
 ) -> Figure:
-    """The PSO best cost per iteration (dict label -> (n_iter,)); log scale when all costs > 0."""
+    """PSO cost per iteration (dict label -> (n_iter,), e.g. the best and the swarm mean).
+
+    Log scale when every cost is > 0 (``log=None``); the legend gives each final value.
+    """
     d = _nonempty("history", history)
     series = {str(k): _vector(f"history[{k!r}]", v) for k, v in d.items()}
     positive = all(np.all(v > 0) for v in series.values())
@@ -147,7 +150,7 @@ def convergence_figure(
         if use_log:
             ax.set_yscale("log")
         ax.set_xlabel("iteration [-]")
-        ax.set_ylabel("best cost [-]")
+        ax.set_ylabel("cost [-]")
         ax.set_title("PSO convergence")
         ax.legend(loc="best")
     return _finish(fig, out)
