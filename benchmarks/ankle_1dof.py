@@ -198,8 +198,8 @@ def table(rows) -> tuple[str, dict]:
         else:
             rtxt = "TDC diverged"
         lines.append(
-            f"| {name} | 0/{len(ms)} | {fmt(g['rms_error_rad'], 1e3)} | "
-            f"{fmt(g['rms_error_deg'], 1, 4)} | {fmt(g['max_error_rad'], 1e3)} | "
+            f"| {name} | 0/{len(ms)} | {fmt(g['rms_error_rad'], 1e3, 4)} | "
+            f"{fmt(g['rms_error_deg'], 1, 5)} | {fmt(g['max_error_rad'], 1e3)} | "
             f"{fmt(g['rms_torque_nm'], 1, 3)} | {fmt(g['torque_tv_nm'], 1, 0)} | {rtxt} |"
         )
     return head + "\n".join(lines), ratios
