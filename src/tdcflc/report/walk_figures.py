@@ -242,7 +242,7 @@ def joint_errors_figure(
     width = 0.8 / n_c
     x = np.arange(len(joints))
     with style_context():
-        fig = new_figure(max(6.0, 0.45 * len(joints) * max(1, n_c / 2) + 2.0), 3.8)
+        fig = new_figure(min(12.0, max(6.0, 0.12 * len(joints) * n_c + 2.0)), 4.0)
         ax = fig.subplots()
         for i, (ctrl, per_joint) in enumerate(d.items()):
             mean = np.array([per_joint[j][0] if j in per_joint else np.nan for j in joints])
