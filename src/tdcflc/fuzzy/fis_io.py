@@ -233,8 +233,8 @@ def parse_fis(
         sec = sections[sec_name]
         _, name = get(sec, sec_name, "Name", "str")
         rline, rng = get(sec, sec_name, "Range", "vec")
-        if len(rng) != 2:
-            raise fail(rline, f"Range must have 2 numbers [lo hi], got {rng}")
+        if len(rng) != 2 or not rng[0] < rng[1]:
+            raise fail(rline, f"Range must be [lo hi] with lo < hi, got {rng}")
         _, n_mfs = get(sec, sec_name, "NumMFs", "int")
         sets = []
         for k in range(1, n_mfs + 1):

@@ -412,7 +412,7 @@ def evaluate_into(x, out, fd, ia, work):
     """Evaluate the FIS packed in (fd, ia) at the rows of ``x`` into ``out``.
 
     Returns 0 on success, -1 if the shapes do not match, or 1 + the index of the first row that
-    holds a non-finite input (nothing after it is written).
+    holds a non-finite input (then nothing is written).
     """
     n_in = ia[H_N_IN]
     n_out = ia[H_N_OUT]
@@ -439,11 +439,12 @@ def evaluate_into(x, out, fd, ia, work):
     conn = ia[H_CONN]
     wgt = ia[H_F_WEIGHT]
     clip = ia[H_CLIP] == 1
-    for i in range(n):
+    for i in range(n):  # every input checked before any work
         for j in range(n_in):
             v = x[i, j]
             if not (v - v == 0.0):  # NaN or inf
                 return 1 + i
+    for i in range(n):
         for j in range(n_in):
             v = x[i, j]
             if clip:

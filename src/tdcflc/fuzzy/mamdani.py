@@ -164,7 +164,7 @@ class MamdaniFIS:
         if bad.any():
             i, j = np.argwhere(bad)[0]
             raise ParameterError(
-                f"input {self.inputs[j].name!r} of point {i} is {arr[i, j]!r}; "
+                f"input {self.inputs[j].name!r} of point {i} is {float(arr[i, j])!r}; "
                 "inputs must be finite"
             )
         fd, ia, work_size = self._packed()
@@ -187,8 +187,8 @@ class MamdaniFIS:
         scratch buffer: use one evaluator per thread.
 
         Raises (from ``ev``):
-            ParameterError: mismatched shapes, or a non-finite input (``out`` is then partly
-            written up to the bad row).
+            ParameterError: mismatched shapes, or a non-finite input (checked for every row
+            before any is evaluated; ``out`` is then untouched).
         """
         fd, ia, work_size = self._packed()
         work = np.zeros(work_size)

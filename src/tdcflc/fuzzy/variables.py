@@ -58,7 +58,8 @@ class Variable:
                     f"(trimf(...), trapmf(...), ...), got {mf!r}"
                 )
             # re-validate with a message that names the variable and the set
-            make_mf(mf.kind, mf.params, where=f"{kind.lower()} {name!r}, set {set_name!r}")
+            role = "output" if kind.startswith("Output") else "input"
+            make_mf(mf.kind, mf.params, where=f"{role} {name!r}, set {set_name!r}")
             clean.append((set_name, mf))
         object.__setattr__(self, "name", name)
         object.__setattr__(self, "range", (lo, hi))
