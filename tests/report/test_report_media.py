@@ -221,3 +221,21 @@ def test_diverged_qpos_is_rendered_up_to_there(tmp_path, monkeypatch):
     res = render_filmstrip(_FakeModel(), q, np.arange(1000) * 1e-3, tmp_path / "f.png", n_views=4)
     assert res.path is not None and "non-finite from sample 600" in res.message
     assert np.isfinite(seen["q"]).all() and len(seen["q"]) == 4
+
+
+def test_filmstrip_window_restricts_the_views(tmp_path, monkeypatch):
+    seen = {}
+
+    def fake(model, qpos, *, camera, width, height):
+        seen["q"] = np.asarray(qpos)
+        for _ in qpos:
+            yield np.zeros((height, width, 3), dtype=np.uint8)
+
+    _fake_render_module(monkeypatch, fake)
+    q = np.c_[np.arange(1001.0), np.zeros(1001)]  # qpos[0] = sample index, t = index ms
+    t = np.arange(1001) * 1e-3
+    res = render_filmstrip(_FakeModel(), q, t, tmp_path / "f.png", n_views=3, window_s=(0.2, 0.6))
+    assert res.path is not None
+    np.testing.assert_array_equal(seen["q"][:, 0], [200, 400, 600])
+    with pytest.raises(ParameterError, match="window_s"):
+        render_filmstrip(_FakeModel(), q, t, tmp_path / "g.png", window_s=(2.0, 3.0))

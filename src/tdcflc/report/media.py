@@ -285,13 +285,16 @@ def render_filmstrip(
     n_views: int = 6,
     camera: str = "side",
     *,
+    window_s: tuple[float, float] | None = None,
     width: int = 320,
     height: int = 480,
 ) -> MediaResult:
     """Fig. 10: render ``n_views`` poses evenly spaced in ``times`` [s] and save them side by side.
 
-    Returns ``MediaResult(path, message)``; ``path`` is None (and the message says why) when
-    rendering is unavailable.
+    ``window_s = (t0, t1)`` [s] restricts the views to that interval (e.g. the left-foot
+    support phase, as in the paper's Fig. 10); default: the whole run. Returns
+    ``MediaResult(path, message)``; ``path`` is None (and the message says why) when rendering
+    is unavailable.
     """
     q, note = _qpos(qpos_T, model)
     t = np.asarray(times, dtype=float)
@@ -303,7 +306,19 @@ def render_filmstrip(
     t = t[: q.shape[0]]
     if not isinstance(n_views, int) or n_views < 1:
         raise ParameterError(f"n_views must be an int >= 1, got {n_views!r}")
-    idx = view_indices(t, n_views)
+    offset = 0
+    if window_s is not None:
+        t0, t1 = (float(v) for v in window_s)
+        inside = np.flatnonzero((t >= t0) & (t <= t1))
+        if not t0 < t1 or inside.size == 0:
+            raise ParameterError(
+                f"window_s [s] must be (t0, t1) with t0 < t1 overlapping the run "
+                f"[{t[0]:.3f}, {t[-1]:.3f}] s, got {window_s!r}"
+            )
+        offset = int(inside[0])
+        t = t[offset : int(inside[-1]) + 1]
+    idx = offset + view_indices(t, n_views)
+    t = np.asarray(times, dtype=float)
     from tdcflc.robot.render import render_frames
 
     try:
