@@ -304,6 +304,37 @@ def main(argv=None) -> int:
     body.append(
         f"**Ratio against correction strength** (seeds 0-{len(sens_seeds) - 1}):\n\n{sweep_txt}\n"
     )
+    # The paper does not give the noise sample time T_s, nor how Simscape smooths Coulomb
+    # friction: how the ratios move with them (designed parameters, setting B).
+    var = [
+        "| disturbance variant | RMS e TDC (mrad) | TDC-FLC / TDC | TDC-IVF / TDC |",
+        "|---|---|---|---|",
+    ]
+    variants = (
+        ("as above (T_s 1 ms, ideal Coulomb)", {}),
+        ("noise T_s = 10 ms", {"noise_ts": 1e-2}),
+        ("noise T_s = 100 ms", {"noise_ts": 1e-1}),
+        ("Coulomb smoothed, tanh(qd / 0.01 rad/s)", {"coulomb_smoothing_rad_s": 0.01}),
+        ("no noise", {"noise_power": 0.0}),
+        ("no Coulomb", {"coulomb": 0.0}),
+    )
+    for label, kw in variants:
+        pl = paper_ankle(M_ANKLE, **kw)
+        base_rms = [run("tdc", mbar_rec, design, s, pl, ref)["rms_error_rad"] for s in sens_seeds]
+        cells = [f"{np.mean(base_rms) * 1e3:.4f}"]
+        for name in ("tdc-flc", "tdc-ivf"):
+            r_ = [
+                run(name, mbar_rec, design, s, pl, ref)["rms_error_rad"] / b
+                for s, b in zip(sens_seeds, base_rms, strict=True)
+            ]
+            cells.append(f"{np.mean(r_):.3f}")
+        var.append(f"| {label} | " + " | ".join(cells) + " |")
+    var_txt = "\n".join(var)
+    print(var_txt)
+    body.append(
+        f"**Disturbance details the paper leaves open** (setting B, seeds 0-{len(sens_seeds) - 1}"
+        f"):\n\n{var_txt}\n"
+    )
     if not args.no_design and design != DEFAULT_DESIGN:
         print("NOTE: the designed values differ from DEFAULT_DESIGN in tdcflc.control.registry")
     wall = time.perf_counter() - t0

@@ -211,3 +211,16 @@ def test_wrong_call_shapes_raise():
             ankle_like_reference(0.1),
             rng=0,
         )
+
+
+def test_computed_torque_scalar_equals_vector():
+    inertia = np.diag([0.05, 0.2, 0.1])
+
+    def dynamics(q, qd):
+        return inertia, 0.1 * q
+
+    a = ComputedTorque(100.0, 20.0, dynamics, torque_limit=5.0, n=N)
+    b = ComputedTorque(np.full(N, 100.0), np.full(N, 20.0), dynamics, torque_limit=np.full(N, 5.0))
+    out = _drive(a, 9)
+    assert np.all(np.isfinite(out))
+    np.testing.assert_array_equal(out, _drive(b, 9))

@@ -44,6 +44,7 @@ class ComputedTorque:
         self.torque_limit = torque_limit
         self._lim = limit_array(torque_limit, n)
         self._u = np.zeros(n)
+        self._v = np.zeros(n)
         self._out = np.zeros(n)
         self._s = np.zeros(n)
         self.last_correction = np.zeros(n)
@@ -63,11 +64,13 @@ class ComputedTorque:
         if any(np.shape(a) != (n,) for a in arrays):
             raise shape_error(n, arrays, ("q", "qd", "q_ref", "qd_ref", "qdd_ref"))
         mass, bias = self.dynamics(q, qd)
-        u = self._u
+        u, v = self._u, self._v
         np.subtract(q_ref, q, out=u)
         u *= self.kp
         u += qdd_ref
-        u += self.kd * (np.subtract(qd_ref, qd))
+        np.subtract(qd_ref, qd, out=v)
+        v *= self.kd
+        u += v
         np.matmul(mass, u, out=self._out)
         self._out += bias
         np.clip(self._out, -self._lim, self._lim, out=self._out)
