@@ -204,6 +204,11 @@ def test_wrong_call_shapes_raise():
         ctrl.torque(z, z, z, z, z, np.zeros(4))
     with pytest.raises(ParameterError, match="q"):
         ctrl.reset(np.zeros(2), z)
+    with pytest.raises(ParameterError, match="q must be a 1-D array"):
+        ctrl.torque(np.zeros((3, 1)), z, z, z, z)
+    with pytest.raises(ParameterError, match="qd"):
+        make_controller("pd", 3, mbar=0.05, dt=1e-3).torque(z, np.zeros(5), z, z, z)
+    assert ctrl.torque(z, z, z, z, z) is ctrl.torque(z, z, z, z, z)  # the internal buffer
     with pytest.raises(ParameterError, match="rng"):
         simulate(
             paper_ankle(0.05),

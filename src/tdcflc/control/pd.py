@@ -41,7 +41,11 @@ class PD:
         self._out[:] = state_array("tau", tau, self.n)
 
     def torque(self, q, qd, q_ref, qd_ref, qdd_ref, tau_applied=None) -> np.ndarray:
-        if not K.pd_step(q, qd, q_ref, qd_ref, self.kp, self.kd, self._lim, self._out):
+        try:
+            ok = K.pd_step(q, qd, q_ref, qd_ref, self.kp, self.kd, self._lim, self._out)
+        except Exception:  # numba typing error: not 1-D float arrays
+            ok = False
+        if not ok:
             raise shape_error(self.n, (q, qd, q_ref, qd_ref), ("q", "qd", "q_ref", "qd_ref"))
         return self._out
 

@@ -169,7 +169,11 @@ class TDC:
     def torque(self, q, qd, q_ref, qd_ref, qdd_ref, tau_applied=None) -> np.ndarray:
         """tau_k [N m] for this sample (eq. 9 or 17); 1-D float64 arrays of length n."""
         tp = self._tau_own if tau_applied is None else tau_applied
-        if not K.tdc_pre(q, qd, q_ref, qd_ref, qdd_ref, tp, self._par, self._cfg, self._st):
+        try:
+            ok = K.tdc_pre(q, qd, q_ref, qd_ref, qdd_ref, tp, self._par, self._cfg, self._st)
+        except Exception:  # numba typing error: not 1-D float arrays
+            ok = False
+        if not ok:
             raise shape_error(
                 self.n,
                 (q, qd, q_ref, qd_ref, qdd_ref, tp),
