@@ -102,6 +102,9 @@ class ExperimentPreset:
     quick_duration_s: float | None = None
     """Simulated time of a ``--quick`` run [s]; None = the whole trajectory."""
     failure_max_error_rad: float = 1.0
+    design: Mapping[str, float] | None = None
+    """Correction parameters (fields of :class:`tdcflc.control.CorrectionDesign`) for this
+    preset, from :mod:`tdcflc.sim.tuning` on training seeds; None = ``DEFAULT_DESIGN``."""
 
     def setting(self, name: str) -> Setting:
         names = tuple(s.name for s in self.settings)
@@ -127,6 +130,7 @@ class ExperimentPreset:
             "mbar_samples": self.mbar_samples,
             "reset_s_on_support_change": self.reset_s_on_support_change,
             "quick_duration_s": self.quick_duration_s,
+            "correction_design": None if self.design is None else dict(self.design),
             "control_dt_s": 1e-3,
             "controllers": list(CONTROLLERS),
         }
@@ -393,9 +397,13 @@ def prepare_with(preset: ExperimentPreset, traj, *, quick: bool = False) -> Prep
 ControllerFactory = Callable[..., object]
 
 
-def default_controller_factory(name: str, n: int, *, mbar, dt, kp, kd, torque_limit):
+def default_controller_factory(name: str, n: int, *, mbar, dt, kp, kd, torque_limit, design=None):
+    """:func:`tdcflc.control.make_controller`; ``design`` a dict of CorrectionDesign fields."""
     make_controller = need("tdcflc.control", "make_controller")
-    return make_controller(name, n, mbar=mbar, dt=dt, kp=kp, kd=kd, torque_limit=torque_limit)
+    kw = {}
+    if design is not None:
+        kw["design"] = need("tdcflc.control", "CorrectionDesign")(**dict(design))
+    return make_controller(name, n, mbar=mbar, dt=dt, kp=kp, kd=kd, torque_limit=torque_limit, **kw)
 
 
 def run_case(
@@ -422,6 +430,7 @@ def run_case(
         kp=preset.kp,
         kd=preset.kd,
         torque_limit=st.torque_limit_nm,
+        design=preset.design,
     )
     groups = [
         ControlGroup(

@@ -38,8 +38,8 @@ GRIDS: dict[str, list[dict[str, float]]] = {
     "tdc-flc": [
         {"flc_u_scale": su, "flc_s_scale": se, "flc_ds_scale": se * r}
         for su, se, r in itertools.product(
-            (30, 100, 200, 300, 500, 1000, 2000),
-            (1.0, 3.0, 10.0, 20.0, 30.0, 50.0, 100.0),
+            (30, 100, 300, 1000, 2000, 3000, 5000),
+            (1.0, 3.0, 10.0, 30.0, 50.0, 100.0, 200.0, 300.0),
             (0.1, 1.0),
         )
     ],
@@ -67,6 +67,7 @@ def _run(job: _Job) -> tuple[float, float, bool]:
     make_controller = ex.need("tdcflc.control", "make_controller")
 
     def factory(name, n, **kw):
+        kw.pop("design", None)
         return make_controller(name, n, design=design, **kw)
 
     r = ex.run_case(prep, job.setting, job.controller, job.seed, factory=factory)
