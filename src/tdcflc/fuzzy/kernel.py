@@ -30,7 +30,8 @@ H_F_IN_RANGE, H_F_MF_PAR, H_F_WEIGHT, H_F_OUT_RANGE, H_F_DEFAULT = 24, 25, 26, 2
 H_F_KNOTS, H_F_SEGVAL, H_F_SAMP, H_F_GL_X, H_F_GL_W = 29, 30, 31, 32, 33
 H_N_MF = 34
 H_SEGACT_START, H_SEGACT = 35, 36  # per output: per segment, the sets non-zero there
-HEADER_SIZE = 40
+H_PIV_START, H_PIV_RULES, H_DENSE, H_N_DENSE = 37, 38, 39, 40  # sparse rule firing
+HEADER_SIZE = 44
 
 # operator codes
 AND_MIN, AND_PROD = 0, 1
@@ -76,17 +77,17 @@ def _mf(kind, p0, p1, p2, p3, x):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _agg_at(t, seg, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg):
+def _agg_at(t, seg, o_nsets, segval0, fd, work, w_alpha, w_cset, w_act, n_act, imp, agg):
     """Aggregated membership at parameter t in [0, 1] of a segment."""
     f = 0.0
     for q in range(n_act):
-        c = int(act[q])
-        k = int(cset[c])
+        c = int(work[w_act + q])
+        k = int(work[w_cset + c])
         base = segval0 + (seg * o_nsets + k) * 2
         vl = fd[base]
         vr = fd[base + 1]
         mu = vl + (vr - vl) * t
-        a = alpha[c]
+        a = work[w_alpha + c]
         if imp == IMP_MIN:
             v = a if a < mu else mu
         else:
@@ -102,51 +103,51 @@ def _agg_at(t, seg, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _add_cross(p0, p1, q0, q1, cand, nc):
+def _add_cross(p0, p1, q0, q1, work, w_cand, nc):
     d0 = p0 - q0
     d1 = p1 - q1
     if (d0 < 0.0 < d1) or (d1 < 0.0 < d0):
-        cand[nc] = d0 / (d0 - d1)
+        work[w_cand + nc] = d0 / (d0 - d1)
         return nc + 1
     return nc
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire):
-    """Defuzzified value of output ``o`` given the firing strengths in work[w_fire:]."""
+def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire, nf):
+    """Defuzzified value of output ``o`` given the ``nf`` fired rules (index, strength) at
+    work[w_fire:]."""
     n_out = ia[H_N_OUT]
-    n_rules = ia[H_N_RULES]
     imp = ia[H_IMP]
     agg = ia[H_AGG]
     defz = ia[H_DEFUZZ]
     o_nsets = ia[ia[H_OUT_NSETS] + o]
     default = fd[ia[H_F_DEFAULT] + o]
-    alpha = work[w_alpha:]
-    cset = work[w_cset:]
     # components: one per output set (max aggregation: max over its rules) or one per rule
     n_comp = 0
     if agg == AGG_MAX:
         for k in range(o_nsets):
-            alpha[k] = 0.0
-            cset[k] = k
-        for r in range(n_rules):
+            work[w_alpha + k] = 0.0
+            work[w_cset + k] = k
+        for q in range(nf):
+            r = int(work[w_fire + 2 * q])
             c = ia[ia[H_CONS] + r * n_out + o]
             if c > 0:
-                fr = work[w_fire + r]
-                if fr > alpha[c - 1]:
-                    alpha[c - 1] = fr
+                fr = work[w_fire + 2 * q + 1]
+                if fr > work[w_alpha + c - 1]:
+                    work[w_alpha + c - 1] = fr
         n_comp = o_nsets
     else:
-        for r in range(n_rules):
+        for q in range(nf):
+            r = int(work[w_fire + 2 * q])
             c = ia[ia[H_CONS] + r * n_out + o]
-            fr = work[w_fire + r]
+            fr = work[w_fire + 2 * q + 1]
             if c > 0 and fr > 0.0:
-                alpha[n_comp] = fr
-                cset[n_comp] = c - 1
+                work[w_alpha + n_comp] = fr
+                work[w_cset + n_comp] = c - 1
                 n_comp += 1
     fired = False
     for q in range(n_comp):
-        if alpha[q] > 0.0:
+        if work[w_alpha + q] > 0.0:
             fired = True
     if not fired:
         return default
@@ -154,15 +155,14 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
     if ia[H_SAMPLED] == 1:  # MATLAB: NumSamplePoints samples, sum(y * mu) / sum(mu)
         ns = ia[H_N_SAMPLES]
         sbase = ia[H_F_SAMP] + ia[ia[H_SAMP_START] + o]
-        f = work[w_samp:]
         fmax = 0.0
         for j in range(ns):
             v = 0.0
             for q in range(n_comp):
-                a = alpha[q]
+                a = work[w_alpha + q]
                 if a <= 0.0:
                     continue
-                mu = fd[sbase + ns + j * o_nsets + int(cset[q])]
+                mu = fd[sbase + ns + j * o_nsets + int(work[w_cset + q])]
                 w = (a if a < mu else mu) if imp == IMP_MIN else a * mu
                 if agg == AGG_MAX:
                     if w > v:
@@ -171,14 +171,14 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
                     v += w
                 else:
                     v = v + w - v * w
-            f[j] = v
+            work[w_samp + j] = v
             if v > fmax:
                 fmax = v
         total = 0.0
         mom = 0.0
         for j in range(ns):
-            total += f[j]
-            mom += fd[sbase + j] * f[j]
+            total += work[w_samp + j]
+            mom += fd[sbase + j] * work[w_samp + j]
         if total <= 0.0:
             return default
         if defz == DF_CENTROID:
@@ -186,7 +186,7 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
         if defz == DF_BISECTOR:
             acc = 0.0
             for j in range(ns):
-                acc += f[j]
+                acc += work[w_samp + j]
                 if acc >= 0.5 * total:
                     return fd[sbase + j]
             return fd[sbase + ns - 1]
@@ -195,7 +195,7 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
         cnt = 0
         s = 0.0
         for j in range(ns):
-            if f[j] == fmax:
+            if work[w_samp + j] == fmax:
                 if first < 0:
                     first = j
                 last = j
@@ -210,23 +210,20 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
     # ---- exact path ---------------------------------------------------------------------------
     kb = ia[ia[H_KNOT_START] + o]
     ke = ia[ia[H_KNOT_START] + o + 1]
-    knots = fd[ia[H_F_KNOTS] :]
+    kn0 = ia[H_F_KNOTS]
     segval0 = ia[H_F_SEGVAL] + ia[ia[H_SEGVAL_START] + o]
-    act = work[w_act:]
     sa_start = ia[ia[H_SEGACT_START] + o]  # (n_seg + 1) offsets into sa_sets
     sa_sets = ia[H_SEGACT]
-    cand = work[w_cand:]
-    piece = work[w_piece:]
     n_gl = ia[H_N_GL]
-    glx = fd[ia[H_F_GL_X] :]
-    glw = fd[ia[H_F_GL_W] :]
+    glx0 = ia[H_F_GL_X]
+    glw0 = ia[H_F_GL_W]
     need_pieces = defz != DF_CENTROID
     n_piece = 0
     area = 0.0
     moment = 0.0
     for s in range(ke - kb - 1):
-        x0 = knots[kb + s]
-        x1 = knots[kb + s + 1]
+        x0 = fd[kn0 + kb + s]
+        x1 = fd[kn0 + kb + s + 1]
         h = x1 - x0
         if h <= 0.0:
             continue
@@ -235,65 +232,93 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
         if agg == AGG_MAX:  # components are the sets: scan only those non-zero here
             for g in range(ia[sa_start + s], ia[sa_start + s + 1]):
                 q = ia[sa_sets + g]
-                if alpha[q] > 0.0:
-                    act[n_act] = q
+                if work[w_alpha + q] > 0.0:
+                    work[w_act + n_act] = q
                     n_act += 1
         else:
             for q in range(n_comp):
-                if alpha[q] <= 0.0:
+                if work[w_alpha + q] <= 0.0:
                     continue
-                base = segval0 + (s * o_nsets + int(cset[q])) * 2
+                base = segval0 + (s * o_nsets + int(work[w_cset + q])) * 2
                 if fd[base] > 0.0 or fd[base + 1] > 0.0:
-                    act[n_act] = q
+                    work[w_act + n_act] = q
                     n_act += 1
         if n_act == 0:
             if need_pieces:
-                piece[4 * n_piece] = x0
-                piece[4 * n_piece + 1] = 0.0
-                piece[4 * n_piece + 2] = x1
-                piece[4 * n_piece + 3] = 0.0
+                work[w_piece + 4 * n_piece] = x0
+                work[w_piece + 4 * n_piece + 1] = 0.0
+                work[w_piece + 4 * n_piece + 2] = x1
+                work[w_piece + 4 * n_piece + 3] = 0.0
                 n_piece += 1
             continue
-        # candidate break parameters t in (0, 1)
-        cand[0] = 0.0
-        cand[1] = 1.0
-        nc = 2
-        for qa in range(n_act):
-            c = int(act[qa])
-            b = segval0 + (s * o_nsets + int(cset[c])) * 2
+        if n_act == 1 and not need_pieces:  # one implied set: closed form on 1 or 2 pieces
+            c = int(work[w_act])
+            b = segval0 + (s * o_nsets + int(work[w_cset + c])) * 2
             vl = fd[b]
             vr = fd[b + 1]
-            a = alpha[c]
+            a = work[w_alpha + c]
+            if imp == IMP_PROD:
+                fa = a * vl
+                fb = a * vr
+                area += 0.5 * h * (fa + fb)
+                moment += h * (fa * (2.0 * x0 + x1) + fb * (x0 + 2.0 * x1)) / 6.0
+                continue
+            fa = a if a < vl else vl
+            fb = a if a < vr else vr
+            tk = -1.0
+            if (vl < a < vr) or (vr < a < vl):
+                tk = (a - vl) / (vr - vl)  # kink of min(alpha, mu)
+            if tk > 0.0:
+                ym = x0 + tk * h
+                d1 = ym - x0
+                d2 = x1 - ym
+                area += 0.5 * d1 * (fa + a) + 0.5 * d2 * (a + fb)
+                moment += d1 * (fa * (2.0 * x0 + ym) + a * (x0 + 2.0 * ym)) / 6.0
+                moment += d2 * (a * (2.0 * ym + x1) + fb * (ym + 2.0 * x1)) / 6.0
+            else:
+                area += 0.5 * h * (fa + fb)
+                moment += h * (fa * (2.0 * x0 + x1) + fb * (x0 + 2.0 * x1)) / 6.0
+            continue
+        # candidate break parameters t in (0, 1)
+        work[w_cand + 0] = 0.0
+        work[w_cand + 1] = 1.0
+        nc = 2
+        for qa in range(n_act):
+            c = int(work[w_act + qa])
+            b = segval0 + (s * o_nsets + int(work[w_cset + c])) * 2
+            vl = fd[b]
+            vr = fd[b + 1]
+            a = work[w_alpha + c]
             if imp == IMP_MIN:
-                nc = _add_cross(vl, vr, a, a, cand, nc)  # kink of min(alpha, mu)
+                nc = _add_cross(vl, vr, a, a, work, w_cand, nc)  # kink of min(alpha, mu)
             if agg == AGG_MAX:
                 for qb in range(qa + 1, n_act):
-                    d = int(act[qb])
-                    bd = segval0 + (s * o_nsets + int(cset[d])) * 2
+                    d = int(work[w_act + qb])
+                    bd = segval0 + (s * o_nsets + int(work[w_cset + d])) * 2
                     wl = fd[bd]
                     wr = fd[bd + 1]
-                    e = alpha[d]
+                    e = work[w_alpha + d]
                     if imp == IMP_MIN:
-                        nc = _add_cross(vl, vr, wl, wr, cand, nc)
-                        nc = _add_cross(vl, vr, e, e, cand, nc)
-                        nc = _add_cross(a, a, wl, wr, cand, nc)
+                        nc = _add_cross(vl, vr, wl, wr, work, w_cand, nc)
+                        nc = _add_cross(vl, vr, e, e, work, w_cand, nc)
+                        nc = _add_cross(a, a, wl, wr, work, w_cand, nc)
                     else:
-                        nc = _add_cross(a * vl, a * vr, e * wl, e * wr, cand, nc)
+                        nc = _add_cross(a * vl, a * vr, e * wl, e * wr, work, w_cand, nc)
         # insertion sort of the candidates
         for i in range(1, nc):
-            v = cand[i]
+            v = work[w_cand + i]
             j = i - 1
-            while j >= 0 and cand[j] > v:
-                cand[j + 1] = cand[j]
+            while j >= 0 and work[w_cand + j] > v:
+                work[w_cand + j + 1] = work[w_cand + j]
                 j -= 1
-            cand[j + 1] = v
-        ta = cand[0]
-        fa = _agg_at(ta, s, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg)
+            work[w_cand + j + 1] = v
+        ta = work[w_cand + 0]
+        fa = _agg_at(ta, s, o_nsets, segval0, fd, work, w_alpha, w_cset, w_act, n_act, imp, agg)
         for i in range(1, nc):
-            tb = cand[i]
+            tb = work[w_cand + i]
             if tb <= ta:
                 continue
-            fb = _agg_at(tb, s, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg)
+            fb = _agg_at(tb, s, o_nsets, segval0, fd, work, w_alpha, w_cset, w_act, n_act, imp, agg)
             ya = x0 + ta * h
             yb = x0 + tb * h
             if tb == 1.0:
@@ -303,18 +328,20 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
                 area += 0.5 * dy * (fa + fb)
                 moment += dy * (fa * (2.0 * ya + yb) + fb * (ya + 2.0 * yb)) / 6.0
                 if need_pieces:
-                    piece[4 * n_piece] = ya
-                    piece[4 * n_piece + 1] = fa
-                    piece[4 * n_piece + 2] = yb
-                    piece[4 * n_piece + 3] = fb
+                    work[w_piece + 4 * n_piece] = ya
+                    work[w_piece + 4 * n_piece + 1] = fa
+                    work[w_piece + 4 * n_piece + 2] = yb
+                    work[w_piece + 4 * n_piece + 3] = fb
                     n_piece += 1
             else:
                 for g in range(n_gl):
-                    tg = ta + (tb - ta) * glx[g]
-                    fg = _agg_at(tg, s, o_nsets, segval0, fd, alpha, cset, act, n_act, imp, agg)
+                    tg = ta + (tb - ta) * fd[glx0 + g]
+                    fg = _agg_at(
+                        tg, s, o_nsets, segval0, fd, work, w_alpha, w_cset, w_act, n_act, imp, agg
+                    )
                     yg = x0 + tg * h
-                    area += dy * glw[g] * fg
-                    moment += dy * glw[g] * fg * yg
+                    area += dy * fd[glw0 + g] * fg
+                    moment += dy * fd[glw0 + g] * fg * yg
                 if need_pieces:
                     fp = fa
                     for g in range(1, PROBOR_SUBDIV + 1):
@@ -325,17 +352,18 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
                             o_nsets,
                             segval0,
                             fd,
-                            alpha,
-                            cset,
-                            act,
+                            work,
+                            w_alpha,
+                            w_cset,
+                            w_act,
                             n_act,
                             imp,
                             agg,
                         )
-                        piece[4 * n_piece] = ya + dy * (g - 1) / PROBOR_SUBDIV
-                        piece[4 * n_piece + 1] = fp
-                        piece[4 * n_piece + 2] = ya + dy * g / PROBOR_SUBDIV
-                        piece[4 * n_piece + 3] = fg
+                        work[w_piece + 4 * n_piece] = ya + dy * (g - 1) / PROBOR_SUBDIV
+                        work[w_piece + 4 * n_piece + 1] = fp
+                        work[w_piece + 4 * n_piece + 2] = ya + dy * g / PROBOR_SUBDIV
+                        work[w_piece + 4 * n_piece + 3] = fg
                         n_piece += 1
                         fp = fg
             ta = tb
@@ -344,20 +372,20 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
         return default
     if defz == DF_CENTROID:
         return moment / area  # centre of area
-    return _defuzz_pieces(piece, n_piece, defz, area, default)
+    return _defuzz_pieces(work, w_piece, n_piece, defz, area, default)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _defuzz_pieces(piece, n_piece, defz, area, default):
+def _defuzz_pieces(work, w_piece, n_piece, defz, area, default):
     """Bisector, mom, som, lom of a piecewise-linear set given as (ya, fa, yb, fb) pieces."""
     if defz == DF_BISECTOR:
         target = 0.5 * area
         acc = 0.0
         for p in range(n_piece):
-            ya = piece[4 * p]
-            fa = piece[4 * p + 1]
-            yb = piece[4 * p + 2]
-            fb = piece[4 * p + 3]
+            ya = work[w_piece + 4 * p]
+            fa = work[w_piece + 4 * p + 1]
+            yb = work[w_piece + 4 * p + 2]
+            fb = work[w_piece + 4 * p + 3]
             h = yb - ya
             ap = 0.5 * h * (fa + fb)
             if acc + ap >= target and ap > 0.0:
@@ -370,13 +398,13 @@ def _defuzz_pieces(piece, n_piece, defz, area, default):
                 sx = 2.0 * rem / den if den > 0.0 else 0.0
                 return ya + (sx if sx < h else h)
             acc += ap
-        return piece[4 * (n_piece - 1) + 2]
+        return work[w_piece + 4 * (n_piece - 1) + 2]
     fmax = 0.0
     for p in range(n_piece):
-        if piece[4 * p + 1] > fmax:
-            fmax = piece[4 * p + 1]
-        if piece[4 * p + 3] > fmax:
-            fmax = piece[4 * p + 3]
+        if work[w_piece + 4 * p + 1] > fmax:
+            fmax = work[w_piece + 4 * p + 1]
+        if work[w_piece + 4 * p + 3] > fmax:
+            fmax = work[w_piece + 4 * p + 3]
     if fmax <= 0.0:
         return default
     tol = fmax * (1.0 - 1e-12)
@@ -385,10 +413,10 @@ def _defuzz_pieces(piece, n_piece, defz, area, default):
     length = 0.0
     centre = 0.0
     for p in range(n_piece):
-        ya = piece[4 * p]
-        yb = piece[4 * p + 2]
-        ina = piece[4 * p + 1] >= tol
-        inb = piece[4 * p + 3] >= tol
+        ya = work[w_piece + 4 * p]
+        yb = work[w_piece + 4 * p + 2]
+        ina = work[w_piece + 4 * p + 1] >= tol
+        inb = work[w_piece + 4 * p + 3] >= tol
         if ina:
             som = min(som, ya)
             lom = max(lom, ya)
@@ -405,6 +433,25 @@ def _defuzz_pieces(piece, n_piece, defz, area, default):
     if length > 0.0:  # mean of maximum: centre of the set where the maximum is reached
         return centre / length
     return 0.5 * (som + lom)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _fire(r, ia, fd, work, w_deg, ant, conn, wgt, n_in):
+    """Firing strength of rule r: its clauses combined by and/or, times its weight."""
+    op = ia[conn + r]  # 0 and-min, 1 and-prod, 2 or-max, 3 or-probor
+    rb = ant + r * n_in
+    acc = work[w_deg + ia[rb]]
+    for j in range(1, n_in):
+        d = work[w_deg + ia[rb + j]]
+        if op == 0:
+            acc = acc if acc < d else d
+        elif op == 1:
+            acc *= d
+        elif op == 2:
+            acc = acc if acc > d else d
+        else:
+            acc = acc + d - acc * d
+    return acc * fd[wgt + r]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -425,7 +472,7 @@ def evaluate_into(x, out, fd, ia, work):
     k_max = ia[H_K_MAX]
     w_deg = 0
     w_fire = w_deg + 2 * n_mf + 2
-    w_alpha = w_fire + n_rules
+    w_alpha = w_fire + 2 * n_rules
     w_cset = w_alpha + k_max
     w_act = w_cset + k_max
     w_cand = w_act + k_max
@@ -439,6 +486,10 @@ def evaluate_into(x, out, fd, ia, work):
     conn = ia[H_CONN]
     wgt = ia[H_F_WEIGHT]
     clip = ia[H_CLIP] == 1
+    piv_start = ia[H_PIV_START]
+    piv_rules = ia[H_PIV_RULES]
+    dense = ia[H_DENSE]
+    n_dense = ia[H_N_DENSE]
     for i in range(n):  # every input checked before any work
         for j in range(n_in):
             v = x[i, j]
@@ -458,23 +509,27 @@ def evaluate_into(x, out, fd, ia, work):
                 work[w_deg + 2 * m + 1] = 1.0 - d  # slot of "is not"
         work[w_deg + 2 * n_mf] = 1.0  # slot of an unused input in an and-rule
         work[w_deg + 2 * n_mf + 1] = 0.0  # ... in an or-rule
-        for r in range(n_rules):
-            op = ia[conn + r]  # 0 and-min, 1 and-prod, 2 or-max, 3 or-probor
-            rb = ant + r * n_in
-            acc = work[w_deg + ia[rb]]
-            for j in range(1, n_in):
-                d = work[w_deg + ia[rb + j]]
-                if op == 0:
-                    acc = acc if acc < d else d
-                elif op == 1:
-                    acc *= d
-                elif op == 2:
-                    acc = acc if acc > d else d
-                else:
-                    acc = acc + d - acc * d
-            work[w_fire + r] = acc * fd[wgt + r]
+        # sparse firing: an and-rule with a plain clause on MF m can fire only if mu_m > 0, so
+        # only the rules listed under the non-zero MFs are evaluated (plus the "dense" rest)
+        nf = 0
+        for m in range(n_mf):
+            if work[w_deg + 2 * m] > 0.0:
+                for k in range(ia[piv_start + m], ia[piv_start + m + 1]):
+                    r = ia[piv_rules + k]
+                    f = _fire(r, ia, fd, work, w_deg, ant, conn, wgt, n_in)
+                    if f > 0.0:
+                        work[w_fire + 2 * nf] = r
+                        work[w_fire + 2 * nf + 1] = f
+                        nf += 1
+        for k in range(n_dense):
+            r = ia[dense + k]
+            f = _fire(r, ia, fd, work, w_deg, ant, conn, wgt, n_in)
+            if f > 0.0:
+                work[w_fire + 2 * nf] = r
+                work[w_fire + 2 * nf + 1] = f
+                nf += 1
         for o in range(n_out):
             of[i * n_out + o] = _output(
-                o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire
+                o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire, nf
             )
     return 0

@@ -295,6 +295,21 @@ def _pack(fis: MamdaniFIS) -> tuple[np.ndarray, np.ndarray, int]:
             ops.append(2 if fis.or_method == "max" else 3)
     iput(K.H_ANT, slots)
     iput(K.H_CONN, ops)
+    # sparse firing: an and-rule with a plain (not negated) clause on MF m fires only if mu_m > 0;
+    # list it under that MF (its "pivot"); every other rule is evaluated always ("dense")
+    pivots: list[list[int]] = [[] for _ in range(n_mf)]
+    dense = []
+    for k, r in enumerate(fis.rules):
+        plain = [j for j, a in enumerate(r.antecedent) if a > 0]
+        if r.connective == "and" and plain:
+            j = plain[0]
+            pivots[mf_start[j] + r.antecedent[j] - 1].append(k)
+        else:
+            dense.append(k)
+    iput(K.H_PIV_START, np.cumsum([0] + [len(p) for p in pivots]))
+    iput(K.H_PIV_RULES, [k for p in pivots for k in p] or [0])
+    iput(K.H_DENSE, dense or [0])
+    header[K.H_N_DENSE] = len(dense)
     iput(K.H_CONS, [r.consequent for r in fis.rules])
     fput(K.H_F_WEIGHT, [r.weight for r in fis.rules])
 
@@ -369,7 +384,7 @@ def _pack(fis: MamdaniFIS) -> tuple[np.ndarray, np.ndarray, int]:
     header[K.H_K_MAX] = k_max
     header[K.H_MAX_CAND] = max_cand
     header[K.H_MAX_PIECES] = max_pieces
-    work_size = 2 * header[K.H_N_MF] + 2 + n_rules + 3 * k_max + max_cand + 4 * max_pieces + ns
+    work_size = 2 * header[K.H_N_MF] + 2 + 2 * n_rules + 3 * k_max + max_cand + 4 * max_pieces + ns
 
     fd = np.ascontiguousarray(np.concatenate(fparts))
     ia = np.ascontiguousarray(np.concatenate([header, *iparts]))
