@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import copy
-
 import mujoco
 import numpy as np
 import pytest
@@ -158,8 +156,7 @@ def test_one_step_response_is_inverse_mass_in_free_air():
     A_fric = one_step_response(m, q, np.zeros(m.nv), JOINT_NAMES, frictionloss_off=False)
     assert np.all(np.diag(A_fric) < 0.5 * np.diag(A))
     assert m.dof_frictionloss[0] == 0.025  # the caller's model is untouched
-    mc = copy.copy(m)
-    assert mc.nv == m.nv
+    assert m.actuator_ctrllimited.all()  # its torque limits too
 
 
 def test_cop_moves_as_static_equilibrium_demands_under_a_push():

@@ -2,26 +2,60 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
 import scipy.linalg
 
 from tdcflc.control.stability import max_alpha, per_joint_admissible
+from tdcflc.errors import ParameterError
 from tdcflc.robot import (
     JOINT_NAMES,
     RobotParams,
     build_model,
     joint_dof_indices,
     joint_qpos_indices,
+    stance,
 )
 from tdcflc.robot.inertia import mass_matrix_samples, one_step_response
-from tdcflc.robot.stance import mbar_report, stance_states
+from tdcflc.robot.stance import mbar_markdown, mbar_report, stance_states
+
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "robot.md"
 
 
 @pytest.fixture(scope="module")
 def rows():
-    return mbar_report((0.005, 0.02))
+    return mbar_report((0.005, 0.02, 0.045))
+
+
+def test_docs_quote_the_tables_the_code_computes(rows):
+    """docs/robot.md holds the output of `tdcflc model mbar` (regenerate it if this fails)."""
+    assert mbar_markdown(rows) in DOCS.read_text()
+
+
+def test_mbar_report_checks_its_input_first_and_keeps_the_other_parameters(monkeypatch):
+    built = []
+
+    def fake_build(params):
+        built.append(params)
+        raise RuntimeError("stop after the first model")
+
+    monkeypatch.setattr(stance, "build_model", fake_build)
+    with pytest.raises(ParameterError, match="armatures"):
+        mbar_report((0.005, -0.01))
+    with pytest.raises(ParameterError, match="at least one"):
+        mbar_report(())
+    assert built == []  # nothing was built before the bad value was found
+    base = RobotParams(gravity_mps2=3.7, joint_damping_nms=0.2, torque_limit_nm=None)
+    with pytest.raises(RuntimeError, match="stop"):
+        mbar_report((0.03,), params=base)
+    assert built[0] == RobotParams(
+        armature_kgm2=0.03, gravity_mps2=3.7, joint_damping_nms=0.2, torque_limit_nm=None
+    )
+    with pytest.raises(ParameterError, match="settle_s"):
+        stance_states(build_model(), settle_s=0.0)
 
 
 def test_locked_alpha_is_the_generalised_eigenvalue_bound():

@@ -37,6 +37,8 @@ def test_render_pose_and_frames():
         render_pose(m, q, camera="top")
     with pytest.raises(ParameterError, match="nq=31"):
         render_frames(m, np.zeros((3, 24)))  # raised at the call, before any frame
+    with pytest.raises(ParameterError, match="camera index 3 is out of range"):
+        render_frames(m, [q], camera=3)
 
 
 def test_no_backend_gives_a_clear_error():
@@ -73,6 +75,11 @@ def test_cli_export_info(tmp_path, capsys):
     assert main(["model", "info"]) == 0
     out = capsys.readouterr().out
     assert "2.925" in out and "l_ankle_pitch" in out and "0.4567" in out
+    assert main(["model", "export", str(tmp_path / "darwin.txt")]) == 1
+    assert ".xml" in capsys.readouterr().err
+    assert main(["model", "mbar", "--armature", "0.005", "-1"]) == 1
+    assert "armatures" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["darwin.xml"]  # no temporary files
 
 
 def test_cli_render(tmp_path):
@@ -94,3 +101,5 @@ def test_cli_render(tmp_path):
         )
     )
     assert rc == 0 and out.stat().st_size > 100
+    assert main(["model", "render", "--out", str(tmp_path / "pose.jpg")]) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pose.png"]  # no temporary files

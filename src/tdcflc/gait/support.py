@@ -5,7 +5,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from tdcflc.robot.contact import convex_hull
 from tdcflc.robot.dimensions import DARWIN_LEG, LegGeometry
+
+__all__ = [
+    "MAX_EDGES",
+    "convex_hull",
+    "halfplanes",
+    "polygon_centroid",
+    "signed_distance",
+    "sole_corners",
+]
 
 MAX_EDGES = 8
 """A hull of two rectangles has at most 8 edges; polygons are padded to this many half-planes."""
@@ -16,28 +26,6 @@ def sole_corners(sole_centre_xy_m: np.ndarray, *, geometry: LegGeometry = DARWIN
     hx, hy = 0.5 * geometry.foot_size_m[0], 0.5 * geometry.foot_size_m[1]
     c = np.asarray(sole_centre_xy_m, dtype=float)[:2]
     return c + np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
-
-
-def convex_hull(points_xy: np.ndarray) -> np.ndarray:
-    """Vertices of the convex hull of 2-D points, counter-clockwise (Andrew's monotone chain)."""
-    pts = sorted({(float(x), float(y)) for x, y in np.asarray(points_xy, dtype=float)})
-    if len(pts) < 3:
-        return np.array(pts)
-
-    def cross(o, a, b) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple[float, float]] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0.0:
-            lower.pop()
-        lower.append(p)
-    upper: list[tuple[float, float]] = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0.0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
 
 
 def halfplanes(vertices_ccw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

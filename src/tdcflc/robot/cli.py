@@ -3,9 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import os
+import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 from tdcflc.errors import ParameterError
+
+CAMERAS = ("side", "front", "track")
+KEYFRAMES = ("embrace", "straight")
 
 
 def register(subparsers) -> None:
@@ -23,8 +29,8 @@ def register(subparsers) -> None:
 
     r = sub.add_parser("render", help="render the embrace keyframe headless to a PNG")
     r.add_argument("--out", type=Path, required=True, help="output .png")
-    r.add_argument("--camera", default="track", help="side, front or track (default track)")
-    r.add_argument("--keyframe", default="embrace", help="embrace or straight")
+    r.add_argument("--camera", choices=CAMERAS, default="track", help="default track")
+    r.add_argument("--keyframe", choices=KEYFRAMES, default="embrace", help="default embrace")
     r.add_argument("--width", type=int, default=640)
     r.add_argument("--height", type=int, default=480)
     r.add_argument("--force", action="store_true", help="overwrite an existing file")
@@ -55,21 +61,36 @@ def _params(args: argparse.Namespace):
     return RobotParams(**kw)
 
 
-def _check_out(path: Path, force: bool) -> None:
+def _check_out(path: Path, force: bool, suffixes: tuple[str, ...]) -> None:
+    if path.suffix.lower() not in suffixes:
+        raise ParameterError(f"output {path} must end in {' or '.join(suffixes)}")
     if path.exists() and not force:
         raise ParameterError(f"{path} exists; pass --force to overwrite it")
-    if not path.parent.exists():
+    if not path.parent.is_dir():
         raise ParameterError(f"directory {path.parent} does not exist")
+
+
+def _write_atomically(path: Path, write: Callable[[Path], None]) -> None:
+    """``write(tmp)`` to a temporary file beside ``path``, then rename it: never half a file."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600 files
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def _export(args: argparse.Namespace) -> int:
     from tdcflc.robot.model import build_mjcf, build_model
 
-    _check_out(args.path, args.force)
+    _check_out(args.path, args.force, (".xml",))
     params = _params(args)
     text = build_mjcf(params, fixed_base=args.fixed_base)
     build_model(params, fixed_base=args.fixed_base)  # compiles: never write a broken file
-    args.path.write_text(text)
+    _write_atomically(args.path, lambda tmp: tmp.write_text(text))
     print(
         f"wrote {args.path} ({len(text)} bytes); "
         f"view it with: python -m mujoco.viewer --mjcf {args.path}"
@@ -81,14 +102,14 @@ def _render(args: argparse.Namespace) -> int:
     from tdcflc.robot.model import build_model, key_qpos
     from tdcflc.robot.render import render_pose
 
-    _check_out(args.out, args.force)
+    _check_out(args.out, args.force, (".png",))
     m = build_model()
     img = render_pose(
         m, key_qpos(m, args.keyframe), camera=args.camera, width=args.width, height=args.height
     )
     import imageio.v3 as iio
 
-    iio.imwrite(args.out, img)
+    _write_atomically(args.out, lambda tmp: iio.imwrite(tmp, img, extension=".png"))
     print(f"wrote {args.out} ({img.shape[1]}x{img.shape[0]}, camera {args.camera})")
     return 0
 
@@ -101,10 +122,7 @@ def _info(args: argparse.Namespace) -> int:
 
 
 def _mbar(args: argparse.Namespace) -> int:
-    from tdcflc.errors import check_positive
     from tdcflc.robot.stance import mbar_markdown, mbar_report
 
-    for a in args.armature:
-        check_positive("--armature", a)
     print(mbar_markdown(mbar_report(tuple(args.armature))))
     return 0

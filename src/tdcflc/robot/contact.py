@@ -105,26 +105,29 @@ def support_polygon(model: mujoco.MjModel, data: mujoco.MjData, sides=SIDES) -> 
             for sy in (-1, 1):
                 p = g.xpos + R @ np.array([sx * size[0], sy * size[1], -size[2]])
                 pts.append(p[:2])
-    return _hull(np.array(pts))
+    return convex_hull(np.array(pts))
 
 
-def _hull(p: np.ndarray) -> np.ndarray:
-    """Andrew's monotone chain convex hull, counter-clockwise."""
-    p = p[np.lexsort((p[:, 1], p[:, 0]))]
+def convex_hull(points_xy: np.ndarray) -> np.ndarray:
+    """Vertices (K, 2) of the convex hull of 2-D points, counter-clockwise (Andrew's monotone
+    chain); duplicate points are merged, and fewer than 3 distinct points are returned as they are.
+    """
+    pts = sorted({(float(x), float(y)) for x, y in np.asarray(points_xy, dtype=float)})
+    if len(pts) < 3:
+        return np.array(pts)
 
-    def cross(o, a, b):
+    def cross(o, a, b) -> float:
         return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
-    lower: list = []
-    for q in p:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
-            lower.pop()
-        lower.append(q)
-    upper: list = []
-    for q in p[::-1]:
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
-            upper.pop()
-        upper.append(q)
+    def chain(points) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
+        for q in points:
+            while len(out) >= 2 and cross(out[-2], out[-1], q) <= 0.0:
+                out.pop()
+            out.append(q)
+        return out
+
+    lower, upper = chain(pts), chain(reversed(pts))
     return np.array(lower[:-1] + upper[:-1])
 
 

@@ -45,8 +45,8 @@ def _full_mass(model: mujoco.MjModel, data: mujoco.MjData, q: np.ndarray, out: n
     mujoco.mj_fullM(model, data, out)
 
 
-def mass_matrix_samples(model: mujoco.MjModel, qpos_samples, joints: Sequence[str]) -> np.ndarray:
-    """(T, n, n) blocks M_jj [kg m^2] of the full mass matrix (with armature) for ``joints``."""
+def _joint_blocks(model: mujoco.MjModel, qpos_samples, joints: Sequence[str], block) -> np.ndarray:
+    """(T, n, n): ``block(M, idx)`` of the full mass matrix M at every qpos sample."""
     q = _qpos_samples(model, qpos_samples)
     idx = joint_dof_indices(model, tuple(joints))
     data = mujoco.MjData(model)
@@ -54,24 +54,25 @@ def mass_matrix_samples(model: mujoco.MjModel, qpos_samples, joints: Sequence[st
     out = np.empty((len(q), len(idx), len(idx)))
     for t, qt in enumerate(q):
         _full_mass(model, data, qt, full)
-        out[t] = full[np.ix_(idx, idx)]
+        out[t] = block(full, idx)
     return out
+
+
+def mass_matrix_samples(model: mujoco.MjModel, qpos_samples, joints: Sequence[str]) -> np.ndarray:
+    """(T, n, n) blocks M_jj [kg m^2] of the full mass matrix (with armature) for ``joints``."""
+    return _joint_blocks(model, qpos_samples, joints, lambda M, idx: M[np.ix_(idx, idx)])
 
 
 def free_base_mass_samples(
     model: mujoco.MjModel, qpos_samples, joints: Sequence[str]
 ) -> np.ndarray:
     """(T, n, n) inverses of the ``joints`` block of M^-1 [kg m^2]: other dofs free, no contact."""
-    q = _qpos_samples(model, qpos_samples)
-    idx = joint_dof_indices(model, tuple(joints))
-    data = mujoco.MjData(model)
-    full = np.zeros((model.nv, model.nv))
-    out = np.empty((len(q), len(idx), len(idx)))
-    for t, qt in enumerate(q):
-        _full_mass(model, data, qt, full)
-        minv = np.linalg.inv(full)
-        out[t] = np.linalg.inv(minv[np.ix_(idx, idx)])
-    return out
+    return _joint_blocks(
+        model,
+        qpos_samples,
+        joints,
+        lambda M, idx: np.linalg.inv(np.linalg.inv(M)[np.ix_(idx, idx)]),
+    )
 
 
 def _actuator_of(model: mujoco.MjModel, joint: str) -> int:

@@ -563,7 +563,8 @@ def key_qpos(model: mujoco.MjModel, name: str = "embrace") -> np.ndarray:
     """The qpos of keyframe ``name`` (a copy)."""
     kid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, name)
     if kid < 0:
-        raise LookupNameError(f"keyframe {name!r} is unknown; valid: 'embrace', 'straight'")
+        valid = ", ".join(repr(model.key(i).name) for i in range(model.nkey))
+        raise LookupNameError(f"keyframe {name!r} is unknown; valid: {valid}")
     return model.key_qpos[kid].copy()
 
 

@@ -46,15 +46,20 @@ def select_backend() -> str:
     import mujoco  # noqa: F401  (reads MUJOCO_GL)
     from mujoco.rendering.classic import gl_context
 
-    errors = []
-    user = os.environ.get("MUJOCO_GL", "").strip()
-    if user:
+    errors: list[str] = []
+
+    def started(name: str, label: str) -> bool:
         try:
             _try_context()
         except Exception as exc:
-            errors.append(f"MUJOCO_GL={user}: {type(exc).__name__}: {exc}")
-        else:
-            _SELECTED.append(user)
+            errors.append(f"{label}: {type(exc).__name__}: {exc}")
+            return False
+        _SELECTED.append(name)
+        return True
+
+    user = os.environ.get("MUJOCO_GL", "").strip()
+    if user:
+        if started(user, f"MUJOCO_GL={user}"):
             return user
     else:
         for name in BACKENDS:
@@ -63,12 +68,11 @@ def select_backend() -> str:
                     from mujoco.egl import GLContext
                 else:
                     from mujoco.osmesa import GLContext
-                gl_context.GLContext = GLContext
-                _try_context()
             except Exception as exc:
                 errors.append(f"{name}: {type(exc).__name__}: {exc}")
-            else:
-                _SELECTED.append(name)
+                continue
+            gl_context.GLContext = GLContext
+            if started(name, name):
                 return name
     raise RenderingUnavailableError(
         "no headless rendering backend could start (" + "; ".join(errors) + "); " + _INSTALL_HINT
@@ -98,10 +102,17 @@ def _renderer(model, width: int, height: int):
 def _check_camera(model, camera: str | int) -> None:
     import mujoco
 
+    names = [model.camera(i).name for i in range(model.ncam)]
     if isinstance(camera, str):
         if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
-            names = [model.camera(i).name for i in range(model.ncam)]
             raise LookupNameError(f"camera {camera!r} is unknown; valid: {', '.join(names)}")
+    elif isinstance(camera, (bool, np.bool_)) or not isinstance(camera, (int, np.integer)):
+        raise ParameterError(f"camera must be a camera name or index, got {camera!r}")
+    elif not -1 <= camera < model.ncam:
+        raise ParameterError(
+            f"camera index {camera} is out of range; valid: -1 (free camera) to "
+            f"{model.ncam - 1} ({', '.join(names)})"
+        )
 
 
 def render_frames(

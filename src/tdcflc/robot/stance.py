@@ -10,11 +10,12 @@ MuJoCo's one-step response with joint friction off), plus rho for the paper's sc
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 
+from tdcflc.errors import ParameterError, check_positive
 from tdcflc.robot.joints import JOINT_NAMES
 from tdcflc.robot.model import (
     build_model,
@@ -64,11 +65,16 @@ def _place_on_left_sole(model, qpos, penetration_m: float = 2e-4) -> np.ndarray:
 
 
 def stance_states(model: mujoco.MjModel, *, settle_s: float = 1.0) -> list[StanceState]:
-    """The three stance states (floating-base model built by :func:`build_model`)."""
-    if model.nq != 7 + len(JOINT_NAMES):
-        from tdcflc.errors import ParameterError
+    """The three stance states (floating-base model built by :func:`build_model`).
 
-        raise ParameterError("stance_states needs the floating-base model (fixed_base=False)")
+    ``settle_s`` [s] (> 0) is how long the two double-support states settle under the PD.
+    """
+    if model.nq != 7 + len(JOINT_NAMES):
+        raise ParameterError(
+            f"stance_states needs the floating-base model (fixed_base=False): nq must be "
+            f"{7 + len(JOINT_NAMES)}, got {model.nq}"
+        )
+    check_positive("settle_s", settle_s)
     out = []
     d = _settle(model, key_qpos(model, "embrace"), settle_s)
     out.append(
@@ -128,7 +134,11 @@ class MbarRow:
 
 
 def mbar_report(armatures=(0.005, 0.02, 0.045), *, params: RobotParams | None = None):
-    """One :class:`MbarRow` per (armature, stance state)."""
+    """One :class:`MbarRow` per (armature, stance state).
+
+    ``armatures`` [kg m^2] (each > 0) replace ``params.armature_kgm2`` (default RobotParams());
+    every other model parameter is kept.
+    """
     from tdcflc.control.stability import (
         max_alpha,
         spectral_radius,
@@ -140,20 +150,17 @@ def mbar_report(armatures=(0.005, 0.02, 0.045), *, params: RobotParams | None = 
         one_step_response,
     )
 
+    if params is not None and not isinstance(params, RobotParams):
+        raise ParameterError(f"params must be a RobotParams or None, got {type(params).__name__}")
     base = params or RobotParams()
+    arms = tuple(armatures)
+    if not arms:
+        raise ParameterError("armatures must name at least one armature [kg m^2], got none")
+    for a in arms:  # all checked before the first (slow) model is built
+        check_positive("armatures [kg m^2]", a)
     rows = []
-    for arm in armatures:
-        p = RobotParams(
-            armature_kgm2=arm,
-            joint_damping_nms=base.joint_damping_nms,
-            frictionloss_nm=base.frictionloss_nm,
-            torque_limit_nm=base.torque_limit_nm,
-            contact=base.contact,
-            link_masses_kg=dict(base.link_masses_kg),
-            timestep_s=base.timestep_s,
-            integrator=base.integrator,
-        )
-        m = build_model(p)
+    for arm in arms:
+        m = build_model(replace(base, armature_kgm2=float(arm)))
         for st in stance_states(m):
             M = mass_matrix_samples(m, st.qpos, JOINT_NAMES)[0]
             Mf = free_base_mass_samples(m, st.qpos, JOINT_NAMES)[0]
