@@ -36,8 +36,9 @@ def register(subparsers) -> None:
 
 
 def _default(args: argparse.Namespace) -> int:
-    from tdcflc.gait.trajectory import default_trajectory
+    from tdcflc.gait.trajectory import check_output, default_trajectory
 
+    check_output(args.out, overwrite=args.overwrite)
     path = default_trajectory(args.name).save(args.out, overwrite=args.overwrite)
     print(f"wrote {path}")
     return 0
@@ -46,9 +47,14 @@ def _default(args: argparse.Namespace) -> int:
 def _optimize(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from tdcflc.errors import ParameterError
     from tdcflc.gait.generate import optimized_trajectory
     from tdcflc.gait.pso import PSOSettings
+    from tdcflc.gait.trajectory import check_output
 
+    check_output(args.out, overwrite=args.overwrite)  # before the PSO, not after it
+    if args.workers < 1:
+        raise ParameterError(f"--workers must be >= 1 (processes), got {args.workers}")
     settings = PSOSettings(particles=args.particles, iterations=args.iterations)
     with tqdm(total=args.iterations, desc=f"PSO {args.name}", unit="it") as bar:
 

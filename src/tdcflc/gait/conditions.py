@@ -73,8 +73,7 @@ def walking_conditions(traj: Trajectory) -> dict[str, float | bool]:
     }
     sole_z = {}
     for s in feet:  # lowest corner of each sole (the foot is a flat box)
-        corners = sole_corners(np.zeros(2)) @ np.eye(2)
-        c3 = np.column_stack([corners, np.zeros(4)])
+        c3 = np.column_stack([sole_corners(np.zeros(2)), np.zeros(4)])
         rel = np.einsum("tij,cj->tci", feet[s]["rot"], c3)
         sole_z[s] = feet[s]["sole"][:, 2] + rel[:, :, 2].min(axis=1)
     swing_z = []

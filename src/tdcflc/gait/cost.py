@@ -13,12 +13,12 @@ A pose out of the legs' reach is penalized by the fraction of unreachable sample
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 
 import mujoco
 import numpy as np
 
-from tdcflc.errors import ParameterError
+from tdcflc.errors import ParameterError, check_positive
 from tdcflc.gait.fk import sole_from_ankle
 from tdcflc.gait.parameterization import (
     PARAM_BOUNDS,
@@ -56,6 +56,10 @@ class CostWeights:
     unreachable: float = 1e3
     """Per fraction of samples with a foot out of reach."""
 
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            check_positive(f.name, getattr(self, f.name), allow_zero=f.name != "zmp_margin_m")
+
 
 @dataclass(frozen=True, kw_only=True)
 class CostTerms:
@@ -86,6 +90,16 @@ class GaitProblemSpec:
     """Sample period of the cost evaluation [s] (the shipped trajectory uses 1 ms)."""
     zmp_stride: int = 3
     """The multibody ZMP is evaluated on every ``zmp_stride``-th cost sample."""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.plan, GaitPlan):
+            raise ParameterError(f"plan must be a GaitPlan, got {type(self.plan).__name__}")
+        if not isinstance(self.weights, CostWeights):
+            raise ParameterError(f"weights must be CostWeights, got {type(self.weights).__name__}")
+        check_positive("dt_s", self.dt_s)
+        s = self.zmp_stride
+        if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 1:
+            raise ParameterError(f"zmp_stride must be an int >= 1, got {s!r}")
 
 
 def upper_body_posture(model: mujoco.MjModel) -> np.ndarray:
@@ -138,8 +152,8 @@ class GaitProblem:
             from tdcflc.robot.model import build_model
 
             model = build_model()
-        if spec.zmp_stride < 1:
-            raise ParameterError(f"zmp_stride must be >= 1, got {spec.zmp_stride}")
+        if not isinstance(spec, GaitProblemSpec):
+            raise ParameterError(f"spec must be a GaitProblemSpec, got {type(spec).__name__}")
         self.spec = spec
         self.zmp = InverseDynamicsZMP(model)
         self.upper_body = upper_body_posture(model)
@@ -193,8 +207,8 @@ class ParallelGaitProblem:
     def __init__(self, spec: GaitProblemSpec, workers: int) -> None:
         import multiprocessing as mp
 
-        if workers < 1:
-            raise ParameterError(f"workers must be >= 1, got {workers}")
+        if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+            raise ParameterError(f"workers must be an int >= 1 (processes), got {workers!r}")
         self.spec, self.workers = spec, workers
         self.bounds = PARAM_BOUNDS.copy()
         self._pool = mp.get_context("spawn").Pool(workers, _init_worker, (spec,))

@@ -13,7 +13,12 @@ import numpy as np
 import tdcflc
 from tdcflc.errors import ParameterError
 from tdcflc.gait.cost import GaitProblem, GaitProblemSpec, ParallelGaitProblem
-from tdcflc.gait.parameterization import PARAM_BOUNDS, PARAM_NAMES, GaitPlan, TangoParams
+from tdcflc.gait.parameterization import (
+    PARAM_NAMES,
+    GaitPlan,
+    TangoParams,
+    check_bounds,
+)
 from tdcflc.gait.pso import PSOResult, PSOSettings, pso_minimize
 from tdcflc.gait.trajectory import Trajectory
 from tdcflc.robot.joints import JOINT_NAMES
@@ -82,10 +87,17 @@ def optimize_gait(
     bounds: np.ndarray | None = None,
 ) -> tuple[TangoParams, PSOResult]:
     """Run the PSO on the cost of ``plan`` inside ``bounds`` (default PARAM_BOUNDS, (7, 2));
-    the default parameters (clipped to the bounds) seed one particle."""
-    b = PARAM_BOUNDS if bounds is None else np.asarray(bounds, dtype=float)
-    if b.shape != PARAM_BOUNDS.shape:
-        raise ParameterError(f"bounds must have shape {PARAM_BOUNDS.shape}, got {b.shape}")
+    the default parameters (clipped to the bounds) seed one particle. Every input is checked
+    before the first cost evaluation."""
+    b = check_bounds(bounds)
+    if not isinstance(plan, GaitPlan):
+        raise ParameterError(f"plan must be a GaitPlan, got {type(plan).__name__}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise ParameterError(f"seed must be an int, got {seed!r}")
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise ParameterError(f"workers must be an int >= 1 (processes), got {workers!r}")
+    if settings is not None and not isinstance(settings, PSOSettings):
+        raise ParameterError(f"settings must be a PSOSettings or None, got {settings!r}")
     settings = settings or PSOSettings()
     spec = GaitProblemSpec(plan=proxy_plan(plan), dt_s=spec_dt_s)
     rng = np.random.default_rng(seed)
@@ -117,7 +129,7 @@ def optimized_trajectory(
     """PSO then :func:`make_trajectory`; the sidecar records the seed, bounds and history."""
     params, res = optimize_gait(plan, seed=seed, settings=settings, workers=workers,
                                 progress=progress, bounds=bounds)  # fmt: skip
-    b = PARAM_BOUNDS if bounds is None else np.asarray(bounds, dtype=float)
+    b = check_bounds(bounds)
     meta = {"seed": seed, "param_bounds": b.tolist(),
             "optimizer": {"method": "pso", **res.to_dict(), **res.extra}}  # fmt: skip
     return make_trajectory(params, plan, meta=meta, bounds=b)

@@ -13,7 +13,7 @@ the swing foot follows a smooth flat path. The four walking conditions hold by c
    legs are parallel there too;
 3. both feet are flat (foot rotation = identity) and the swing sole height is
    h · 64 s³(1 − s)³ > 0 inside the swing (s the phase fraction), 0 at lift-off and touch-down;
-4. the upper-body joints are held at the embrace posture (set by :mod:`.trajectory_builder`).
+4. the upper-body joints are held at the embrace posture (set by :func:`.walking.joint_motion`).
 
 World frame: x forward, y left, z up, ground at z = 0, origin between the two ankles at the
 start. The vector :class:`TangoParams` is what the PSO searches; :class:`GaitPlan` and
@@ -22,6 +22,7 @@ start. The vector :class:`TangoParams` is what the PSO searches; :class:`GaitPla
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields
 from typing import Literal
 
@@ -54,6 +55,20 @@ class TangoParams:
     swing_delay: float = 0.15
     """Fraction of the swing spent lifting (and landing) before (after) the foot moves forward."""
 
+    def __post_init__(self) -> None:
+        # What the parameterization can build at all (the PSO's PARAM_BOUNDS are narrower).
+        for f in fields(self):
+            lo, hi, closed_hi = VALID_RANGES[f.name]
+            v = getattr(self, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+                raise ParameterError(f"{f.name} must be a number, got {v!r}")
+            inside = lo <= v <= hi if closed_hi else lo <= v < hi
+            if not (math.isfinite(v) and inside):
+                bracket = "]" if closed_hi else ")"
+                raise ParameterError(
+                    f"{f.name} = {v!r} is not buildable; valid: [{lo}, {hi}{bracket}"
+                )
+
     def to_vector(self) -> np.ndarray:
         return np.array([getattr(self, f.name) for f in fields(self)], dtype=float)
 
@@ -76,6 +91,19 @@ class TangoParams:
         return self
 
 
+VALID_RANGES: dict[str, tuple[float, float, bool]] = {
+    "lean_deg": (-45.0, 45.0, True),
+    "hip_height_m": (0.05, DARWIN_LEG.leg_length_m, True),
+    "sway_m": (-0.1, 0.1, True),
+    "pelvis_x_offset_m": (-0.1, 0.1, True),
+    "pelvis_progress": (0.0, 1.0, True),
+    "swing_height_m": (1e-4, 0.1, True),
+    "swing_delay": (0.0, 0.5, False),
+}
+"""(lower, upper, upper included) of each parameter for which :func:`build_motion` is defined:
+hip height below the straight leg (0.2195 m), a swing foot that lifts (condition 3), a swing
+delay below half the swing (it divides the swing's forward motion by 1 - 2 delay)."""
+
 PARAM_NAMES: tuple[str, ...] = tuple(f.name for f in fields(TangoParams))
 PARAM_BOUNDS = np.array(
     [
@@ -89,6 +117,24 @@ PARAM_BOUNDS = np.array(
     ]
 )
 """Lower and upper bound of each parameter (rows in :data:`PARAM_NAMES` order)."""
+
+
+def check_bounds(bounds: np.ndarray | None) -> np.ndarray:
+    """``bounds`` (7, 2) [lower, upper] in :data:`PARAM_NAMES` order (None: PARAM_BOUNDS),
+    checked: finite, lower <= upper, and inside :data:`VALID_RANGES`."""
+    b = PARAM_BOUNDS.copy() if bounds is None else np.array(bounds, dtype=float)
+    if b.shape != PARAM_BOUNDS.shape:
+        raise ParameterError(
+            f"bounds must have shape {PARAM_BOUNDS.shape} (one [lower, upper] row per parameter "
+            f"{', '.join(PARAM_NAMES)}), got {b.shape}"
+        )
+    for name, (lo, hi) in zip(PARAM_NAMES, b, strict=True):
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+            raise ParameterError(f"bounds of {name} must be finite with lower <= upper, got "
+                                 f"[{lo}, {hi}]")  # fmt: skip
+    TangoParams.from_vector(b[:, 0])  # both corners must be buildable (VALID_RANGES)
+    TangoParams.from_vector(b[:, 1])
+    return b
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -31,10 +31,10 @@ class PSOSettings:
     """Velocity clamp in normalized units (fraction of each parameter's range per iteration)."""
 
     def __post_init__(self) -> None:
-        if self.particles < 2:
-            raise ParameterError(f"particles must be >= 2, got {self.particles}")
-        if self.iterations < 1:
-            raise ParameterError(f"iterations must be >= 1, got {self.iterations}")
+        for name, least in (("particles", 2), ("iterations", 1)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < least:
+                raise ParameterError(f"{name} must be an int >= {least}, got {v!r}")
         if not 0.0 <= self.inertia < 1.0:
             raise ParameterError(f"inertia must be in [0, 1), got {self.inertia}")
         check_positive("cognitive", self.cognitive, allow_zero=True)
@@ -88,8 +88,17 @@ def pso_minimize(
     best_cost)`` is called after each iteration (a progress bar).
     """
     b = np.asarray(bounds, dtype=float)
-    if b.ndim != 2 or b.shape[1] != 2 or not np.all(b[:, 1] > b[:, 0]):
-        raise ParameterError(f"bounds must be (D, 2) with upper > lower, got {b.tolist()}")
+    if (
+        b.ndim != 2
+        or b.shape[1] != 2
+        or not np.all(np.isfinite(b))
+        or not np.all(b[:, 1] > b[:, 0])
+    ):
+        raise ParameterError(f"bounds must be finite (D, 2) with upper > lower, got {b.tolist()}")
+    if not isinstance(rng, np.random.Generator):
+        raise ParameterError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    if settings is not None and not isinstance(settings, PSOSettings):
+        raise ParameterError(f"settings must be a PSOSettings or None, got {settings!r}")
     settings = settings or PSOSettings()
     lo, span = b[:, 0], b[:, 1] - b[:, 0]
     n, d = settings.particles, len(b)

@@ -33,6 +33,19 @@ def _paths(path: str | os.PathLike) -> tuple[Path, Path]:
     return base.with_name(base.name + ".npz"), base.with_name(base.name + ".json")
 
 
+def check_output(path: str | os.PathLike, *, overwrite: bool = False) -> tuple[Path, Path]:
+    """The ``.npz`` and ``.json`` paths :meth:`Trajectory.save` would write; raises
+    ParameterError if one exists (and ``overwrite`` is false) or names a folder. Call it before
+    a long computation whose result goes there."""
+    npz, js = _paths(path)
+    for p in (npz, js):
+        if p.is_dir():
+            raise ParameterError(f"{p} is a folder; give a file name for the trajectory")
+        if p.exists() and not overwrite:
+            raise ParameterError(f"{p} exists; pass overwrite=True (--overwrite) to replace it")
+    return npz, js
+
+
 @dataclass(frozen=True, kw_only=True)
 class Trajectory:
     """A joint and base trajectory sampled every ``dt`` (1 ms for the shipped ones)."""
@@ -65,27 +78,38 @@ class Trajectory:
         return len(self.t)
 
     def save(self, path: str | os.PathLike, *, overwrite: bool = False) -> Path:
-        """Write ``path.npz`` and ``path.json`` atomically; refuse to overwrite unless asked."""
-        npz, js = _paths(path)
-        for p in (npz, js):
-            if p.exists() and not overwrite:
-                raise ParameterError(f"{p} exists; pass overwrite=True to replace it")
+        """Write ``path.npz`` and ``path.json`` atomically; refuse to overwrite unless asked.
+
+        Both files are written to temporary names first (removed again if anything fails), and
+        the sidecar is moved into place before the arrays, so a complete ``.npz`` always has
+        its ``.json`` beside it.
+        """
+        npz, js = check_output(path, overwrite=overwrite)
         npz.parent.mkdir(parents=True, exist_ok=True)
         arrays = {k: getattr(self, k) for k in ARRAY_KEYS}
         arrays["joint_names"] = np.array(self.joint_names)
         arrays["support"] = np.asarray(self.support).astype("U6")
-        fd, tmp = tempfile.mkstemp(dir=npz.parent, prefix=f".{npz.stem}.", suffix=".npz")
-        with os.fdopen(fd, "wb") as f:
-            np.savez_compressed(f, **arrays)
-        meta = {"format_version": FORMAT_VERSION, **self.meta}
-        fd2, tmp2 = tempfile.mkstemp(dir=js.parent, prefix=f".{js.stem}.", suffix=".json")
-        with os.fdopen(fd2, "w") as f:
-            json.dump(_jsonable(meta), f, indent=1, sort_keys=True)
-            f.write("\n")
-        for tmp_path in (tmp, tmp2):
-            os.chmod(tmp_path, 0o644)  # mkstemp makes 0600 files
-        os.replace(tmp, npz)
-        os.replace(tmp2, js)
+        meta_text = json.dumps(
+            _jsonable({"format_version": FORMAT_VERSION, **self.meta}), indent=1, sort_keys=True
+        )
+        temps: list[str] = []
+        try:
+            fd, tmp = tempfile.mkstemp(dir=npz.parent, prefix=f".{npz.stem}.", suffix=".npz")
+            temps.append(tmp)
+            with os.fdopen(fd, "wb") as f:
+                np.savez_compressed(f, **arrays)
+            fd2, tmp2 = tempfile.mkstemp(dir=js.parent, prefix=f".{js.stem}.", suffix=".json")
+            temps.append(tmp2)
+            with os.fdopen(fd2, "w") as f:
+                f.write(meta_text + "\n")
+            for tmp_path in temps:
+                os.chmod(tmp_path, 0o644)  # mkstemp makes 0600 files
+            os.replace(tmp2, js)
+            os.replace(tmp, npz)
+        except BaseException:
+            for tmp_path in temps:
+                Path(tmp_path).unlink(missing_ok=True)
+            raise
         return npz
 
     @classmethod
