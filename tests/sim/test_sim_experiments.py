@@ -99,3 +99,27 @@ def test_unknown_names_are_refused():
         ex.get_preset("moonwalk")
     with pytest.raises(ParameterError, match="seed"):
         ex.run_case(p, "mbar-model", "tdc", -1)
+
+
+def test_logged_cop_and_foot_forces_match_the_contact_forces():
+    """The runner's sensor-based CoP equals the CoP of MuJoCo's contact forces (robot.contact)."""
+    from tdcflc.robot import centre_of_pressure
+    from tdcflc.sim.runner import _ContactProbe
+
+    p = ex.prepare("whole-body", True)
+    model = p.model_by_limit[2.5]
+    probe = _ContactProbe(model, SimOptions())
+    assert probe.enabled and probe.sensor_adr is not None
+    data = mujoco.MjData(model)
+    data.qpos[:] = p.initial_qpos
+    for _ in range(200):  # settle on both feet
+        mujoco.mj_step(model, data)
+    cop, force = np.zeros(2), np.zeros(2)
+    phase = probe.measure(model, data, cop, force)
+    ref_cop, total, per_foot = centre_of_pressure(model, data)
+    assert phase == 3
+    np.testing.assert_allclose(cop, ref_cop, atol=1e-6)  # [m]
+    np.testing.assert_allclose(
+        force, [per_foot["left"]["force_n"], per_foot["right"]["force_n"]], rtol=1e-6
+    )
+    assert force.sum() == pytest.approx(total, rel=1e-6)

@@ -141,6 +141,21 @@ WHOLE_BODY_DISTURBANCE = JointDisturbance(coulomb_nm=0.3, viscous_nm_s_rad=0.05,
 would exceed the 2.5 N m motors everywhere), the paper's viscous term, noise power 1e-4
 (std 0.32 N m at T_s = 1 ms)."""
 
+PAPER_ANKLE_DESIGN: Mapping[str, float] = MappingProxyType(
+    {
+        "ivf_gain": 175.0,
+        "tsm_gain": 150.0,
+        "tsm_power": 0.9,
+        "flc_gain": 2.0,
+        "flc_s_scale": 200.0,
+        "flc_ds_scale": 200.0,
+        "flc_u_scale": 5000.0,
+    }
+)
+"""The corrections' parameters for ``paper-ankle``, chosen by ``tdcflc tune paper-ankle``
+(:mod:`tdcflc.sim.tuning`: training seeds 1000-1004, TV budget 1.2x TDC; docs/sim.md). K = 2 is
+the paper's."""
+
 PRESETS: Mapping[str, ExperimentPreset] = MappingProxyType(
     {
         "paper-ankle": ExperimentPreset(
@@ -149,6 +164,7 @@ PRESETS: Mapping[str, ExperimentPreset] = MappingProxyType(
             test_joints=("l_ankle_pitch",),
             disturbances=MappingProxyType({"l_ankle_pitch": PAPER_DISTURBANCE}),
             spring=MappingProxyType({"l_ankle_pitch": (10.0, 0.1)}),
+            design=PAPER_ANKLE_DESIGN,
             settings=(
                 Setting(
                     name="mbar-model",

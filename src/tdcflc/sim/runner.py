@@ -335,6 +335,33 @@ def _base_body(model: mujoco.MjModel) -> int:
     return -1
 
 
+_CONDATA_SIZES = (1, 3, 3, 1, 3, 3, 3, 3, 3)
+"""Sizes of MuJoCo's contact-sensor data fields in mjtConDataField order (found, force, torque,
+dist, pos, normal, tangent, linvel, angvel)."""
+
+
+def _contact_sensor_layout(model: mujoco.MjModel, sid: int) -> tuple[int, int, int] | None:
+    """Offsets of (force, torque, pos) in a netforce ``<contact>`` sensor's data (torque -1 when
+    absent), or None when the sensor lacks found, force or pos."""
+    if int(model.sensor_type[sid]) != int(mujoco.mjtSensor.mjSENS_CONTACT):
+        return None
+    spec = int(model.sensor_intprm[sid, 0])
+    found, force, pos = (
+        int(mujoco.mjtConDataField.mjCONDATA_FOUND),
+        int(mujoco.mjtConDataField.mjCONDATA_FORCE),
+        int(mujoco.mjtConDataField.mjCONDATA_POS),
+    )
+    if not all(spec >> b & 1 for b in (found, force, pos)) or found != 0:
+        return None
+    offsets, off = {}, 0
+    for bit, size in enumerate(_CONDATA_SIZES):
+        if spec >> bit & 1:
+            offsets[bit] = off
+            off += size
+    torque = int(mujoco.mjtConDataField.mjCONDATA_TORQUE)
+    return offsets[force], offsets.get(torque, -1), offsets[pos]
+
+
 class _ContactProbe:
     """Per-foot normal force [N] and CoP [m] on the floor.
 
@@ -353,8 +380,11 @@ class _ContactProbe:
                 mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, s)
                 for s in options.foot_sensors
             ]
-            if min(sids) >= 0 and all(model.sensor_dim[i] >= 7 for i in sids):
-                self.sensor_adr = [int(model.sensor_adr[i]) for i in sids]
+            layouts = [_contact_sensor_layout(model, i) for i in sids if i >= 0]
+            if len(layouts) == 2 and all(lay is not None for lay in layouts):
+                self.sensor_adr = [
+                    (int(model.sensor_adr[i]), *lay) for i, lay in zip(sids, layouts, strict=True)
+                ]
         ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in options.foot_geoms]
         floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, options.floor_geom)
         if self.sensor_adr is None and (min(ids) < 0 or floor < 0):
@@ -369,11 +399,17 @@ class _ContactProbe:
         if self.sensor_adr is not None:
             sd = data.sensordata
             fl = fr = mx = my = 0.0
-            for side, adr in enumerate(self.sensor_adr):
-                if sd[adr] > 0 and sd[adr + 3] > 0:
-                    fn = sd[adr + 3]
-                    mx += fn * sd[adr + 4]
-                    my += fn * sd[adr + 5]
+            for side, (adr, f_off, t_off, p_off) in enumerate(self.sensor_adr):
+                fn = sd[adr + f_off + 2]  # net force, world frame: z is the normal on the floor
+                if sd[adr] > 0 and fn > 0:
+                    # the wrench acts at the force-weighted centroid p; the CoP is where it has
+                    # no horizontal torque: c = p + (-T_y, T_x) / F_z
+                    cx, cy = sd[adr + p_off], sd[adr + p_off + 1]
+                    if t_off >= 0:
+                        cx -= sd[adr + t_off + 1] / fn
+                        cy += sd[adr + t_off] / fn
+                    mx += fn * cx
+                    my += fn * cy
                     if side == 0:
                         fl = fn
                     else:
