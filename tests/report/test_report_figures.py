@@ -199,3 +199,19 @@ def test_cop_display_average_matches_a_direct_mean():
     fig = F.zmp_cop_figure(T, zmp, cop, np.array(["left"] * T.size), cop_window_s=0.021)
     lines = _lines(fig.axes[0])
     np.testing.assert_allclose(lines["simulated CoP, 21 ms mean"].get_xydata(), avg, equal_nan=True)
+
+
+def test_bad_limits_and_windows_are_refused():
+    tau = np.zeros(T.size)
+    for bad in (-2.5, 0.0, float("nan"), "2.5 N m"):
+        with pytest.raises(ParameterError, match="torque_limit_nm"):
+            F.torque_figure(T, {"tdc": tau}, torque_limit_nm=bad)
+    legs = np.zeros((T.size, 1))
+    with pytest.raises(ParameterError, match="torque_limit_nm"):
+        F.double_support_torques_figure(
+            T, legs, legs, ["double"] * T.size, ["hip_roll"], torque_limit_nm=-1.0
+        )
+    with pytest.raises(ParameterError, match="window n"):
+        F.moving_average(tau, 0)
+    with pytest.raises(ParameterError, match="tol"):
+        F.at_limit_fraction(tau, 2.5, tol=1.5)

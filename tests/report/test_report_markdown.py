@@ -256,6 +256,14 @@ def test_rebuild_from_a_run_folder(tmp_path, capsys):
     assert "### Robot" in text and "armature chosen" in text
     assert main([str(tmp_path / "missing")]) == 1
     assert "is not a folder" in capsys.readouterr().err
+    assert main([str(run)]) == 0  # the run's own report.md is rebuilt in place
+    other = tmp_path / "kept.md"
+    other.write_text("an earlier report")
+    capsys.readouterr()
+    assert main([str(run), "--out", str(other)]) == 1
+    assert "--force" in capsys.readouterr().err and other.read_text() == "an earlier report"
+    assert main([str(run), "--out", str(other), "--force"]) == 0
+    assert other.read_text().startswith("# tdcflc run report")
 
 
 def test_whole_body_uses_one_table_per_metric_and_lists_every_joint():

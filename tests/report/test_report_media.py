@@ -152,6 +152,33 @@ def test_render_calls_report_unavailable_gl_instead_of_crashing(tmp_path, monkey
     assert list(tmp_path.iterdir()) == []
 
 
+def test_render_calls_report_gl_that_fails_at_the_call(tmp_path, monkeypatch):
+    """The real render_frames raises when it is called (before returning the frame iterator)."""
+
+    def unavailable_now(model, qpos, *, camera, width, height):
+        raise RenderingUnavailableError("no EGL, no OSMesa")
+
+    _fake_render_module(monkeypatch, unavailable_now)
+    q = np.zeros((100, 2))
+    res = render_filmstrip(_FakeModel(), q, np.arange(100) * 0.001, tmp_path / "f.png")
+    assert res.path is None and "no EGL" in res.message
+    res = render_video(_FakeModel(), q, 30, tmp_path / "v.mp4", progress=False)
+    assert res.path is None and "video not written" in res.message and "no EGL" in res.message
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_output_names_are_refused_before_rendering(tmp_path, monkeypatch):
+    def must_not_render(model, qpos, *, camera, width, height):
+        raise AssertionError("rendered before the output name was checked")
+
+    _fake_render_module(monkeypatch, must_not_render)
+    q = np.zeros((10, 2))
+    with pytest.raises(ParameterError, match=r"\.png"):
+        render_filmstrip(_FakeModel(), q, np.arange(10) * 0.001, tmp_path / "f.tiff")
+    with pytest.raises(ParameterError, match=r"\.mp4"):
+        render_video(_FakeModel(), q, 30, tmp_path / "v.avi", progress=False)
+
+
 def test_render_video_samples_frame_times(tmp_path, monkeypatch):
     seen = {}
 

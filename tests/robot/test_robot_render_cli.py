@@ -47,10 +47,11 @@ def test_no_backend_gives_a_clear_error():
         "from tdcflc.robot.render import render_pose\n"
         "from tdcflc.errors import RenderingUnavailableError\n"
         "m = build_model()\n"
-        "try:\n"
-        "    render_pose(m, key_qpos(m), width=32, height=32)\n"
-        "except RenderingUnavailableError as e:\n"
-        "    print('CLEAR', e)\n"
+        "for attempt in range(2):  # a second attempt must not retry (it can abort the process)\n"
+        "    try:\n"
+        "        render_pose(m, key_qpos(m), width=32, height=32)\n"
+        "    except RenderingUnavailableError as e:\n"
+        "        print('CLEAR', attempt, e)\n"
     )
     env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     env["MUJOCO_GL"] = "glfw"  # cannot start without a display
@@ -58,7 +59,7 @@ def test_no_backend_gives_a_clear_error():
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120
     )
     assert out.returncode == 0, out.stderr
-    assert "CLEAR" in out.stdout and "libosmesa6" in out.stdout
+    assert "CLEAR 0" in out.stdout and "CLEAR 1" in out.stdout and "libosmesa6" in out.stdout
 
 
 def test_cli_export_info(tmp_path, capsys):

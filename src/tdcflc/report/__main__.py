@@ -3,7 +3,8 @@
     python -m tdcflc.report runs/<name> [--deviations docs/deviations.md]
 
 Useful after editing the docs: the simulation is not run again. The figures listed in
-``results.json`` are embedded; the report is replaced atomically.
+``results.json`` are embedded; the run's ``report.md`` is replaced atomically (that is what the
+command is for). Another file given with ``--out`` is not overwritten unless ``--force``.
 """
 
 from __future__ import annotations
@@ -31,17 +32,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--out", type=Path, default=None, help="output path (default: <run_dir>/report.md)"
     )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="overwrite an existing --out file (not needed for <run_dir>/report.md)",
+    )
     args = parser.parse_args(argv)
     try:
         if not args.run_dir.is_dir():
             raise ParameterError(f"run_dir {str(args.run_dir)!r} is not a folder")
+        out_path = args.out or args.run_dir / "report.md"
+        own_report = out_path.resolve() == (args.run_dir / "report.md").resolve()
+        if out_path.exists() and not own_report and not args.force:
+            raise ParameterError(f"--out {str(out_path)!r} exists; pass --force to overwrite it")
         results = load_results(args.run_dir / "results.json")
         deviations = None
         if args.deviations is not None:
             if not args.deviations.is_file():
                 raise ParameterError(f"--deviations {str(args.deviations)!r} is not a file")
             deviations = args.deviations.read_text()
-        out = write_report(results, {}, args.out or args.run_dir / "report.md", deviations)
+        out = write_report(results, {}, out_path, deviations)
     except TdcflcError as exc:
         print(f"python -m tdcflc.report: error: {exc}", file=sys.stderr)
         return 1

@@ -101,6 +101,21 @@ def _nonempty(name: str, d: object) -> Mapping:
     return d
 
 
+def _limit(torque_limit_nm: object) -> float | None:
+    """``torque_limit_nm`` [N m] checked: None (no limit drawn) or finite and > 0."""
+    if torque_limit_nm is None:
+        return None
+    if isinstance(torque_limit_nm, bool):
+        raise ParameterError(f"torque_limit_nm [N m] must be > 0 or None, got {torque_limit_nm!r}")
+    try:
+        v = float(torque_limit_nm)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        v = float("nan")
+    if not (np.isfinite(v) and v > 0):
+        raise ParameterError(f"torque_limit_nm [N m] must be > 0 or None, got {torque_limit_nm!r}")
+    return v
+
+
 def _finish(fig: Figure, out: PathLike | None) -> Figure:
     if out is not None:
         save_figure(fig, Path(out))
@@ -142,6 +157,9 @@ def total_variation(x: np.ndarray) -> float:
 
 def at_limit_fraction(tau: np.ndarray, limit_nm: float, *, tol: float = 0.02) -> float:
     """Fraction of samples with |tau| >= (1 - tol) * limit (saturated, e.g. by wind-up)."""
+    limit_nm = _limit(limit_nm)  # type: ignore[assignment]
+    if limit_nm is None or not 0.0 <= tol < 1.0:
+        raise ParameterError(f"limit_nm must be > 0 and tol in [0, 1), got {limit_nm!r}, {tol!r}")
     a = np.asarray(tau, dtype=float)
     return float(np.mean(np.abs(a) >= (1.0 - tol) * limit_nm)) if a.size else 0.0
 
@@ -153,8 +171,10 @@ def rms(x: np.ndarray) -> float:
 
 def moving_average(x: np.ndarray, n: int) -> np.ndarray:
     """Centred moving average over ``n`` samples along axis 0, ignoring NaN (NaN stays NaN)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ParameterError(f"moving_average window n must be an int >= 1 [samples], got {n!r}")
     a = np.asarray(x, dtype=float)
-    if n <= 1:
+    if n == 1:
         return a.copy()
     valid = np.isfinite(a)
     kernel = np.ones(n)

@@ -22,6 +22,7 @@ from tdcflc.report._common import (
     _deg_axis,
     _finish,
     _finite_prefix,
+    _limit,
     _nonempty,
     _time,
     _vector,
@@ -165,6 +166,7 @@ def torque_figure(
     A dashed line marks +-``torque_limit_nm`` when given.
     """
     tt = _time(t)
+    torque_limit_nm = _limit(torque_limit_nm)
     d = _nonempty("taus", taus)
     series = {str(k): _finite_prefix(f"taus[{k!r}]", v, tt.size) for k, v in d.items()}
     with style_context():

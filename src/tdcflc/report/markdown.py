@@ -263,6 +263,24 @@ def _failure_lines(ctrl: str, failures: Sequence[Any]) -> list[str]:
     return lines
 
 
+def _joint_matrix(
+    joints: Sequence[str],
+    order: Sequence[str],
+    per_ctrl: Mapping[str, Mapping[str, Any]],
+    key: str,
+    rad_key: str | None,
+) -> list[str]:
+    """A table joints x controllers of one metric (mean ± std, 3 digits; a dash if missing)."""
+    matrix = []
+    for j in joints:
+        row = [_code(j)]
+        for ctrl in order:
+            m = per_ctrl[ctrl].get(j)
+            row.append(_metric(m, key, rad_key, 3) if isinstance(m, Mapping) else _DASH)
+        matrix.append(row)
+    return _table(["joint", *map(_code, order)], matrix)
+
+
 def _setting(
     exp_name: str, set_name: str, st: Mapping[str, Any], key_joints: Sequence[str]
 ) -> list[str]:
@@ -326,30 +344,12 @@ def _setting(
         out += _table(header, rows)
     else:
         for title, key, rad in METRICS:
-            matrix = []
-            for j in shown:
-                row = [_code(j)]
-                for ctrl in order:
-                    m = per_ctrl[ctrl].get(j)
-                    row.append(_metric(m, key, rad, 3) if isinstance(m, Mapping) else _DASH)
-                matrix.append(row)
             out += [f"{title}, mean ± std over the complete runs:", ""]
-            out += _table(["joint", *map(_code, order)], matrix)
+            out += _joint_matrix(shown, order, per_ctrl, key, rad)
 
     if len(all_joints) > len(shown):
-        matrix = []
-        for j in all_joints:
-            row = [_code(j)]
-            for ctrl in order:
-                m = per_ctrl[ctrl].get(j)
-                row.append(
-                    _metric(m, "rms_error_deg", "rms_error_rad", 3)
-                    if isinstance(m, Mapping)
-                    else _DASH
-                )
-            matrix.append(row)
         out += ["<details><summary>RMS error [deg] of every joint</summary>", ""]
-        out += _table(["joint", *map(_code, order)], matrix)
+        out += _joint_matrix(all_joints, order, per_ctrl, "rms_error_deg", "rms_error_rad")
         out += ["</details>", ""]
 
     fail_lines: list[str] = []

@@ -21,7 +21,7 @@ from PIL import Image, ImageDraw, ImageFont
 from tqdm import tqdm
 
 from tdcflc.errors import ParameterError, RenderingUnavailableError, check_positive
-from tdcflc.report.rundir import atomic_write_with
+from tdcflc.report.rundir import _mkstemp_beside, atomic_write_with
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
 
@@ -95,6 +95,22 @@ def compose_filmstrip(
     return strip
 
 
+def _filmstrip_target(out: str | os.PathLike[str]) -> Path:
+    target = Path(out)
+    if target.suffix.lower() not in (".png", ".jpg", ".jpeg"):
+        raise ParameterError(f"filmstrip out must end in .png, .jpg or .jpeg, got {str(out)!r}")
+    return target
+
+
+def _video_target(out_path: str | os.PathLike[str]) -> Path:
+    target = Path(out_path)
+    if target.suffix.lower() not in VIDEO_SUFFIXES:
+        raise ParameterError(
+            f"video out_path must end in one of {VIDEO_SUFFIXES}, got {str(out_path)!r}"
+        )
+    return target
+
+
 def filmstrip(
     frames: Sequence[np.ndarray],
     out: str | os.PathLike[str],
@@ -103,9 +119,7 @@ def filmstrip(
     gap_px: int = 4,
 ) -> Path:
     """Fig. 10: compose ``frames`` side by side (see :func:`compose_filmstrip`), save as PNG."""
-    target = Path(out)
-    if target.suffix.lower() not in (".png", ".jpg", ".jpeg"):
-        raise ParameterError(f"filmstrip out must end in .png, .jpg or .jpeg, got {str(out)!r}")
+    target = _filmstrip_target(out)
     strip = compose_filmstrip(frames, labels, gap_px=gap_px)
     fmt = "PNG" if target.suffix.lower() == ".png" else "JPEG"
     return atomic_write_with(target, lambda tmp: Image.fromarray(strip).save(tmp, format=fmt))
@@ -166,12 +180,8 @@ def write_video(
     Frames are consumed once, lazily (a generator works), with a tqdm progress bar. The file
     appears only when complete (temporary file, then rename).
     """
-    target = Path(out_path)
+    target = _video_target(out_path)
     suffix = target.suffix.lower()
-    if suffix not in VIDEO_SUFFIXES:
-        raise ParameterError(
-            f"video out_path must end in one of {VIDEO_SUFFIXES}, got {str(out_path)!r}"
-        )
     fps = check_positive("fps [1/s]", fps)
     it = iter(frames_iterable)
     if total is None and hasattr(frames_iterable, "__len__"):
@@ -229,12 +239,9 @@ def write_video(
 
 
 def _open_mp4_for(target: Path, fps: float) -> tuple[Path, Any]:
-    import tempfile
-
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=".mp4")
+    fd, tmp = _mkstemp_beside(target)
     os.close(fd)
-    os.chmod(tmp, 0o644)
     try:
         return Path(tmp), _open_mp4(Path(tmp), fps)
     except BaseException:
@@ -296,6 +303,7 @@ def render_filmstrip(
     ``MediaResult(path, message)``; ``path`` is None (and the message says why) when rendering
     is unavailable.
     """
+    _filmstrip_target(out)
     q, note = _qpos(qpos_T, model)
     t = np.asarray(times, dtype=float)
     n_all = np.shape(qpos_T)[0]
@@ -358,6 +366,7 @@ def render_video(
     Returns ``MediaResult(path, message)``: the path actually written (.mp4, or .gif when mp4
     cannot be written), or None with the reason when rendering is unavailable.
     """
+    _video_target(out)
     q, note = _qpos(qpos_T, model)
     fps = check_positive("fps [1/s]", fps)
     if sample_period_s is None:
@@ -371,8 +380,8 @@ def render_video(
     idx = _frame_indices(q.shape[0], dt, fps)
     from tdcflc.robot.render import render_frames
 
-    frames = render_frames(model, q[idx], camera=camera, width=width, height=height)
-    try:
+    try:  # render_frames raises at the call when no backend starts, or later, per frame
+        frames = render_frames(model, q[idx], camera=camera, width=width, height=height)
         path = write_video(frames, out, fps, progress=progress, total=int(idx.size))
     except RenderingUnavailableError as exc:
         return MediaResult(None, f"rendering unavailable, video not written: {exc}")

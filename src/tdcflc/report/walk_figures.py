@@ -16,6 +16,7 @@ from tdcflc.errors import ParameterError
 from tdcflc.report._common import (
     PathLike,
     _finish,
+    _limit,
     _matrix,
     _nonempty,
     _shade_support,
@@ -175,6 +176,7 @@ def double_support_torques_figure(
     ``torque_limit_nm``, the fraction of those samples within 2 % of the limit.
     """
     tt = _time(t)
+    torque_limit_nm = _limit(torque_limit_nm)
     names = [str(j) for j in joint_names]
     if not names:
         raise ParameterError("joint_names must name the leg joints (one per column), got none")

@@ -22,6 +22,9 @@ _INSTALL_HINT = (
 
 
 _SELECTED: list[str] = []
+_FAILED: list[str] = []
+"""The message of a failed start: a second attempt in the same process can abort it (a C++
+"recursive initialization" in MuJoCo's GL set-up), so the failure is remembered instead."""
 
 
 def _try_context() -> None:
@@ -39,10 +42,13 @@ def select_backend() -> str:
 
     ``MUJOCO_GL`` set: that backend only. Not set: EGL, then OSMesa (installed as the context
     class MuJoCo's Renderer uses, so it works even when ``mujoco`` was imported before).
-    Raises RenderingUnavailableError, saying what to install, if none starts.
+    Raises RenderingUnavailableError, saying what to install, if none starts (and again, without
+    a new attempt, on every later call in the process).
     """
     if _SELECTED:
         return _SELECTED[0]
+    if _FAILED:
+        raise RenderingUnavailableError(_FAILED[0])
     import mujoco  # noqa: F401  (reads MUJOCO_GL)
     from mujoco.rendering.classic import gl_context
 
@@ -74,9 +80,10 @@ def select_backend() -> str:
             gl_context.GLContext = GLContext
             if started(name, name):
                 return name
-    raise RenderingUnavailableError(
+    _FAILED.append(
         "no headless rendering backend could start (" + "; ".join(errors) + "); " + _INSTALL_HINT
     )
+    raise RenderingUnavailableError(_FAILED[0])
 
 
 def _renderer(model, width: int, height: int):
