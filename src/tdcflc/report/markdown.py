@@ -205,26 +205,30 @@ def _paper_comparison(results: Mapping[str, Any]) -> list[str]:
     return out
 
 
+def _at_most(what: str, value: Any, limit: float, words: tuple[str, str], unit: str = "") -> str:
+    """``what: **<yes>** (ours v)`` if ``value <= limit``, ``**<no>**`` above; or not measured."""
+    if value is None:
+        return f"{what}: not measured."
+    ok = float(value) <= limit
+    return f"{what}: **{words[0] if ok else words[1]}** (ours {_num(value)}{unit})."
+
+
 def _verdicts(ours: Mapping[str, Any]) -> list[str]:
-    lines = []
-    ratio = ours.get("ratio")
-    if ratio is None:
-        lines.append(f"RMS ratio ≤ {TARGET_RATIO}: not measured.")
-    else:
-        ok = float(ratio) <= TARGET_RATIO
-        lines.append(
-            f"RMS ratio ≤ {TARGET_RATIO}: {'**reached**' if ok else '**not reached**'} "
-            f"(ours {_num(ratio)})."
-        )
-    tv = ours.get("tv_ratio")
-    if tv is None:
-        lines.append(f"torque total variation at most {MAX_TV_RATIO:g}x TDC's: not measured.")
-    else:
-        ok = float(tv) <= MAX_TV_RATIO
-        lines.append(
-            f"torque total variation at most {MAX_TV_RATIO:g}x TDC's: "
-            f"{'**met**' if ok else '**not met**'} (ours {_num(tv)}x)."
-        )
+    lines = [
+        _at_most(
+            f"RMS ratio ≤ {TARGET_RATIO}",
+            ours.get("ratio"),
+            TARGET_RATIO,
+            ("reached", "not reached"),
+        ),
+        _at_most(
+            f"torque total variation at most {MAX_TV_RATIO:g}x TDC's",
+            ours.get("tv_ratio"),
+            MAX_TV_RATIO,
+            ("met", "not met"),
+            "x",
+        ),
+    ]
     flc = _mean(ours.get("tdc_flc_rms_rad"))
     for label, key in (("TDC-IVF", "ivf_rms_rad"), ("TDC-TSM", "tsm_rms_rad")):
         other = _mean(ours.get(key))

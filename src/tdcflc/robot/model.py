@@ -105,6 +105,25 @@ def _look_at(pos, target) -> str:
     return _fmt(np.concatenate([x, y]))
 
 
+def _leg_chain(g):
+    """(body = link, position in the parent, hinge, axis, geom, geom attributes) from the hip
+    down to the ankle link, left side (a geom ``pos`` is mirrored for the right leg)."""
+    box, capsule, servo, frame = {"type": "box"}, {"type": "capsule"}, "servo", "frame"
+    thigh, shin = _fmt((0, 0, -0.015, 0, 0, -0.078)), _fmt((0, 0, -0.010, 0, 0, -0.080))
+    return (
+        ("hip_yaw_link", g.hip_in_torso_m, "hip_yaw", "0 0 1", "hip_yaw_geom",
+         {**box, "size": "0.025 0.011 0.014", "pos": (0.001, 0, 0.017), "material": servo}),
+        ("hip_roll_link", (0, 0, 0), "hip_roll", "1 0 0", "hip_roll_geom",
+         {**box, "size": "0.0385 0.018 0.0215", "pos": (-0.023, 0, -0.0105), "material": servo}),
+        ("thigh", (0, 0, 0), "hip_pitch", "0 1 0", "thigh_geom",
+         {**capsule, "size": "0.02", "fromto": thigh, "material": frame}),
+        ("shin", (0, 0, -g.thigh_m), "knee_pitch", "0 1 0", "shin_geom",
+         {**capsule, "size": "0.02", "fromto": shin, "material": frame}),
+        ("ankle_link", (0, 0, -g.shin_m), "ankle_pitch", "0 1 0", "ankle_geom",
+         {**box, "size": "0.0415 0.018 0.0225", "pos": (-0.0205, 0, 0.010), "material": servo}),
+    )  # fmt: skip
+
+
 class _Builder:
     def __init__(self, params: RobotParams) -> None:
         self.p = params
@@ -152,60 +171,34 @@ class _Builder:
     def geom(body: ET.Element, name: str, **attrs: str) -> None:
         ET.SubElement(body, "geom", name=name, **attrs)
 
+    def segment(
+        self,
+        parent: ET.Element,
+        s: str,
+        body: str,
+        link: str,
+        at,
+        joint: str,
+        axis: str,
+        geom: str,
+        **geom_attrs: str,
+    ) -> ET.Element:
+        """Body ``{s}_{body}`` (mass of ``link``) at ``at`` in ``parent``, hinge ``{s}_{joint}``
+        about ``axis``, and geom ``{s}_{geom}``."""
+        b = self.body(parent, f"{s}_{body}", link, at, s)
+        self.joint(b, f"{s}_{joint}", axis)
+        self.geom(b, f"{s}_{geom}", **geom_attrs)
+        return b
+
     # ----------------------------------------------------------------- limbs
     def leg(self, torso: ET.Element, side: str) -> None:
         g = DARWIN_LEG
         s = side
-        yaw = self.body(torso, f"{s}_hip_yaw_link", "hip_yaw_link", g.hip_in_torso_m, s)
-        self.joint(yaw, f"{s}_hip_yaw", "0 0 1")
-        self.geom(
-            yaw,
-            f"{s}_hip_yaw_geom",
-            type="box",
-            size="0.025 0.011 0.014",
-            pos=_fmt(_mirror((0.001, 0, 0.017), s)),
-            material="servo",
-        )
-        roll = self.body(yaw, f"{s}_hip_roll_link", "hip_roll_link", (0, 0, 0), s)
-        self.joint(roll, f"{s}_hip_roll", "1 0 0")
-        self.geom(
-            roll,
-            f"{s}_hip_roll_geom",
-            type="box",
-            size="0.0385 0.018 0.0215",
-            pos=_fmt(_mirror((-0.023, 0, -0.0105), s)),
-            material="servo",
-        )
-        thigh = self.body(roll, f"{s}_thigh", "thigh", (0, 0, 0), s)
-        self.joint(thigh, f"{s}_hip_pitch", "0 1 0")
-        self.geom(
-            thigh,
-            f"{s}_thigh_geom",
-            type="capsule",
-            size="0.02",
-            fromto=_fmt((0, 0, -0.015, 0, 0, -0.078)),
-            material="frame",
-        )
-        shin = self.body(thigh, f"{s}_shin", "shin", (0, 0, -g.thigh_m), s)
-        self.joint(shin, f"{s}_knee_pitch", "0 1 0")
-        self.geom(
-            shin,
-            f"{s}_shin_geom",
-            type="capsule",
-            size="0.02",
-            fromto=_fmt((0, 0, -0.010, 0, 0, -0.080)),
-            material="frame",
-        )
-        ankle = self.body(shin, f"{s}_ankle_link", "ankle_link", (0, 0, -g.shin_m), s)
-        self.joint(ankle, f"{s}_ankle_pitch", "0 1 0")
-        self.geom(
-            ankle,
-            f"{s}_ankle_geom",
-            type="box",
-            size="0.0415 0.018 0.0225",
-            pos=_fmt(_mirror((-0.0205, 0, 0.010), s)),
-            material="servo",
-        )
+        parent = torso
+        for body, at, joint, axis, geom, attrs in _leg_chain(g):
+            attrs = {k: _fmt(_mirror(v, s)) if k == "pos" else v for k, v in attrs.items()}
+            parent = self.segment(parent, s, body, body, at, joint, axis, geom, **attrs)
+        ankle = parent
         foot = self.body(ankle, f"{s}_foot", "foot", (0, 0, 0), s)
         self.joint(foot, f"{s}_ankle_roll", "1 0 0")
         lx, ly, lz = g.foot_size_m
@@ -232,14 +225,18 @@ class _Builder:
 
     def arm_chain(self, torso: ET.Element, side: str) -> None:
         s = side
-        sh = self.body(torso, f"{s}_shoulder", "shoulder", SHOULDER_IN_TORSO_M, s)
-        self.joint(sh, f"{s}_shoulder_pitch", "0 1 0")
-        self.geom(
-            sh,
-            f"{s}_shoulder_geom",
+        sh = self.segment(
+            torso,
+            s,
+            "shoulder",
+            "shoulder",
+            SHOULDER_IN_TORSO_M,
+            "shoulder_pitch",
+            "0 1 0",
+            "shoulder_geom",
             type="box",
             size="0.022 0.0135 0.011",
-            pos=_fmt(_mirror((0, -0.009 + 0.009, -0.0065), s)),
+            pos=_fmt(_mirror((0, 0, -0.0065), s)),
             material="servo",
         )
         ua = self.body(sh, f"{s}_upper_arm", "upper_arm", SHOULDER_ROLL_IN_SHOULDER_M, s)
@@ -255,23 +252,31 @@ class _Builder:
             fromto=_fmt((0, 0, -0.005, 0.003, 0, -0.062)),
             material="servo",
         )
-        la = self.body(ua, f"{s}_lower_arm", "lower_arm", ELBOW_IN_UPPER_ARM_M, s)
-        self.joint(la, f"{s}_elbow_pitch", "0 1 0")
         fl = WRIST_BELOW_ELBOW_M - 0.0165
-        self.geom(
-            la,
-            f"{s}_lower_arm_geom",
+        la = self.segment(
+            ua,
+            s,
+            "lower_arm",
+            "lower_arm",
+            ELBOW_IN_UPPER_ARM_M,
+            "elbow_pitch",
+            "0 1 0",
+            "lower_arm_geom",
             type="box",
             size=_fmt((0.018, 0.0135, fl / 2)),
             pos=_fmt(_mirror((-0.016, 0.0075, -(0.0165 + fl / 2)), s)),
             material="frame",
         )
-        hand = self.body(la, f"{s}_hand", "hand", WRIST_IN_LOWER_ARM_M, s)
-        self.joint(hand, f"{s}_wrist_yaw", "0 0 1")
         hl = 0.1295 - WRIST_BELOW_ELBOW_M
-        self.geom(
-            hand,
-            f"{s}_hand_geom",
+        self.segment(
+            la,
+            s,
+            "hand",
+            "hand",
+            WRIST_IN_LOWER_ARM_M,
+            "wrist_yaw",
+            "0 0 1",
+            "hand_geom",
             type="box",
             size=_fmt((0.018, 0.0135, hl / 2)),
             pos=_fmt((0, 0, -hl / 2)),
