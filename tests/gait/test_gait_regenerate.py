@@ -90,3 +90,17 @@ def test_a_failed_save_leaves_nothing_behind(tmp_path, monkeypatch):
     tr.save(tmp_path / "t.npz")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["t.json", "t.npz"]
     assert Trajectory.load(tmp_path / "t.npz").meta["seed"] == DEFAULT_SEED
+
+
+def test_a_motion_without_zmp_is_penalized_but_never_written(monkeypatch):
+    from tdcflc.gait.zmp import InverseDynamicsZMP
+
+    def no_zmp(self, jm, stride=1):
+        raise ParameterError("vertical ground force must be > 0 for a ZMP; sample 7 ...")
+
+    monkeypatch.setattr(InverseDynamicsZMP, "of_motion", no_zmp)
+    problem = generate.GaitProblem(GaitProblemSpec())
+    terms, s = problem.evaluate(TangoParams())
+    assert terms.zmp_outside > 1e6 and "sample 7" in s["zmp_error"]
+    with pytest.raises(ParameterError, match="have no ZMP"):
+        make_trajectory(TangoParams(), PLANS["one-step"])

@@ -33,3 +33,16 @@ def test_replay_detects_a_bad_trajectory():
     ss = tr.support != "double"
     err = np.linalg.norm(r.cop - (tr.zmp + np.array([0.03, 0.0])), axis=1)
     assert np.nanmean(err[ss]) > 0.02
+
+
+def test_replay_refuses_bad_input_before_simulating():
+    from tdcflc.errors import ParameterError
+    from tdcflc.robot.model import build_model
+
+    tr = default_trajectory("one-step")
+    with pytest.raises(ParameterError, match="kp_nm_per_rad"):
+        replay(tr, kp_nm_per_rad=-40.0)
+    with pytest.raises(ParameterError, match="floating-base"):
+        replay(tr, model=build_model(fixed_base=True))
+    with pytest.raises(ParameterError, match="Trajectory"):
+        replay({"q": tr.q})

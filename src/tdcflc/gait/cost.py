@@ -160,18 +160,22 @@ class GaitProblem:
         self.bounds = PARAM_BOUNDS.copy()
 
     def evaluate(self, params: TangoParams, *, dt_s: float | None = None) -> tuple[CostTerms, dict]:
-        """Cost terms and the sampled motion (``motion``, ``joints``, ``zmp``, ``com``)."""
+        """Cost terms and the sampled motion (``motion``, ``joints``, ``zmp``, ``com``, ``index``;
+        ``zmp_error`` is None, or why no ZMP exists, in which case ``zmp`` is a placeholder)."""
         dt = self.spec.dt_s if dt_s is None else dt_s
         stride = self.spec.zmp_stride if dt_s is None else 1
         motion = build_motion(params, self.spec.plan, dt_s=dt)
         jm = joint_motion(motion, self.upper_body)
         idx = np.arange(0, len(jm.t), stride)
+        zmp_error = None
         try:
             zmp, com = self.zmp.of_motion(jm, stride)
-        except ParameterError:  # the motion would need negative ground force
+        except ParameterError as exc:  # the motion would need negative ground force
+            zmp_error = str(exc)  # a ZMP far outside: the heavy penalty, never a shipped file
             zmp, com = np.full((len(idx), 2), 1e3), np.zeros((len(idx), 3))
         terms = gait_terms(jm, motion, zmp, idx, self.spec.weights)
-        return terms, {"motion": motion, "joints": jm, "zmp": zmp, "com": com, "index": idx}
+        return terms, {"motion": motion, "joints": jm, "zmp": zmp, "com": com, "index": idx,
+                       "zmp_error": zmp_error}  # fmt: skip
 
     def cost(self, x: np.ndarray) -> float:
         """Total cost of one parameter vector."""

@@ -37,8 +37,9 @@ def make_trajectory(
 ) -> Trajectory:
     """The trajectory of ``params`` on ``plan`` at 1 ms, with its multibody ZMP and CoM.
 
-    Raises ParameterError if a parameter is outside ``bounds`` (default PARAM_BOUNDS) or a
-    foot pose is out of reach somewhere.
+    Raises ParameterError if a parameter is outside ``bounds`` (default PARAM_BOUNDS), a
+    foot pose is out of reach somewhere, or the motion has no ZMP (it would need the ground to
+    pull).
     """
     params.check(bounds)
     problem = GaitProblem(GaitProblemSpec(plan=plan), model)
@@ -47,6 +48,8 @@ def make_trajectory(
     if not np.all(jm.reachable):
         k = int(np.argmin(jm.reachable))
         raise ParameterError(f"gait parameters {params} put a foot out of reach at t = {jm.t[k]} s")
+    if s["zmp_error"] is not None:
+        raise ParameterError(f"gait parameters {params} have no ZMP: {s['zmp_error']}")
     info = {
         "name": plan.name,
         "plan": asdict(plan),

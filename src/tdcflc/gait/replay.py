@@ -9,15 +9,17 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from tdcflc.errors import ParameterError
+from tdcflc.errors import ParameterError, check_positive
 from tdcflc.gait.trajectory import Trajectory
+from tdcflc.robot.contact import centre_of_pressure
+from tdcflc.robot.model import joint_dof_indices, joint_qpos_indices
 
 
 @dataclass(frozen=True, kw_only=True)
 class ReplayResult:
     t: np.ndarray
     cop: np.ndarray
-    """CoP of the floor contact forces (T, 2) [m]; NaN when there is no contact."""
+    """CoP of the sole-floor contact forces (T, 2) [m]; NaN when no sole touches the floor."""
     normal_force: np.ndarray
     """Total vertical contact force (T,) [N]."""
     base_pos: np.ndarray
@@ -26,22 +28,6 @@ class ReplayResult:
     """Simulated joint angles (T, 24) [rad]."""
     fell: bool
     """Torso origin more than ``fall_drop_m`` below the plan at some sample."""
-
-
-def contact_cop(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[np.ndarray, float]:
-    """CoP on the floor of all active contacts (2,) [m] and the total normal force [N]."""
-    f6 = np.zeros(6)
-    fz_sum, m = 0.0, np.zeros(2)
-    for i in range(data.ncon):
-        c = data.contact[i]
-        mujoco.mj_contactForce(model, data, i, f6)
-        frame = c.frame.reshape(3, 3)
-        fw = frame.T @ f6[:3]
-        fz_sum += fw[2]
-        m += fw[2] * c.pos[:2]
-    if fz_sum <= 1e-9:
-        return np.full(2, np.nan), 0.0
-    return m / fz_sum, fz_sum
 
 
 def replay(
@@ -58,17 +44,27 @@ def replay(
     τ_ff (:func:`support_feedforward`) is the inverse dynamics of the plan with the ground
     wrench acting on the support feet, a model-based feedforward that lets the servo track
     closely without huge gains (``feedforward=False`` for pure PD).
-    Torques go through the model's motors (and their torque limit).
+    Torques go through the model's motors (and their torque limit). The CoP is that of the
+    sole-floor contact forces (:func:`tdcflc.robot.contact.centre_of_pressure`).
     """
+    if not isinstance(traj, Trajectory):
+        raise ParameterError(f"traj must be a Trajectory, got {type(traj).__name__}")
+    check_positive("kp_nm_per_rad", kp_nm_per_rad, allow_zero=True)
+    check_positive("kd_nms_per_rad", kd_nms_per_rad, allow_zero=True)
+    check_positive("fall_drop_m", fall_drop_m)
     if model is None:
         from tdcflc.robot.model import build_model
 
         model = build_model()
+    if model.njnt < 1 or model.jnt_type[0] != mujoco.mjtJoint.mjJNT_FREE:
+        raise ParameterError(
+            "model must be the floating-base model (build_model(fixed_base=False))"
+        )
     if abs(model.opt.timestep - traj.dt) > 1e-12:
         raise ParameterError(f"model timestep {model.opt.timestep} s != trajectory dt {traj.dt} s")
     data = mujoco.MjData(model)
-    jq = np.arange(7, 31)
-    jv = np.arange(6, 30)
+    jq = joint_qpos_indices(model)
+    jv = joint_dof_indices(model)
     data.qpos[0:3] = traj.base_pos[0]
     data.qpos[3:7] = traj.base_quat[0]
     data.qpos[jq] = traj.q[0]
@@ -80,7 +76,7 @@ def replay(
     base = np.zeros((n, 3))
     qs = np.zeros((n, 24))
     for k in range(n):
-        cop[k], fz[k] = contact_cop(model, data)
+        cop[k], fz[k], _ = centre_of_pressure(model, data)
         base[k] = data.qpos[0:3]
         qs[k] = data.qpos[jq]
         e = traj.q[k] - data.qpos[jq]
