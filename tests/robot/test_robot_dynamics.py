@@ -181,3 +181,21 @@ def test_cop_moves_as_static_equilibrium_demands_under_a_push():
     np.testing.assert_allclose(cop[0], want_x, atol=2e-4)
     assert want_x - d.subtree_com[torso][0] > 0.009  # the push moved the CoP by ~1 cm
     np.testing.assert_allclose(sole_sensor_cop(m, d)[0], cop, atol=1e-6)
+
+
+def test_inertia_and_polygon_inputs_are_checked():
+    m = build_model()
+    q = key_qpos(m)
+    with pytest.raises(ParameterError, match="eps"):
+        one_step_response(m, q, np.zeros(m.nv), ["l_knee_pitch"], eps=0.0)
+    with pytest.raises(ParameterError, match="one state"):
+        one_step_response(m, np.tile(q, (2, 1)), np.zeros(m.nv), ["l_knee_pitch"])
+    d = mujoco.MjData(m)
+    d.qpos[:] = q
+    mujoco.mj_kinematics(m, d)
+    from tdcflc.errors import LookupNameError
+
+    with pytest.raises(LookupNameError, match="sides"):
+        support_polygon(m, d, sides=("middle",))
+    left = support_polygon(m, d, sides=("left",))
+    np.testing.assert_allclose(np.ptp(left, axis=0), (0.105, 0.066), atol=1e-9)  # one sole box

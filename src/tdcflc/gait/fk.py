@@ -65,6 +65,12 @@ def leg_fk(
     Joint order: hip_yaw, hip_roll, hip_pitch, knee_pitch, ankle_pitch, ankle_roll.
     Returns ``(ankle_pos_m (..., 3), ankle_rot (..., 3, 3))``.
     """
+    _, _, ankle, r_ankle = _chain(q_leg_rad, side, geometry)
+    return ankle, r_ankle
+
+
+def _chain(q_leg_rad, side: str, geometry: LegGeometry):
+    """Hip, knee, ankle positions (..., 3) and the ankle rotation (..., 3, 3), torso frame."""
     check_side(side)
     q = np.asarray(q_leg_rad, dtype=float)
     if q.shape[-1:] != (6,):
@@ -72,23 +78,18 @@ def leg_fk(
     r_hip = rot_z(q[..., 0]) @ rot_x(q[..., 1]) @ rot_y(q[..., 2])
     r_knee = r_hip @ rot_y(q[..., 3])
     down = np.array([0.0, 0.0, -1.0])
-    knee = geometry.hip_in_torso(side) + geometry.thigh_m * (r_hip @ down)
+    hip = np.broadcast_to(geometry.hip_in_torso(side), (*q.shape[:-1], 3))
+    knee = hip + geometry.thigh_m * (r_hip @ down)
     ankle = knee + geometry.shin_m * (r_knee @ down)
     r_ankle = r_knee @ rot_y(q[..., 4]) @ rot_x(q[..., 5])
-    return ankle, r_ankle
+    return hip, knee, ankle, r_ankle
 
 
 def leg_points(
     q_leg_rad: np.ndarray, side: str, *, geometry: LegGeometry = DARWIN_LEG
 ) -> dict[str, np.ndarray]:
     """Hip, knee, ankle and sole-centre positions in the torso frame [m] (for tests, plots)."""
-    check_side(side)
-    q = np.asarray(q_leg_rad, dtype=float)
-    r_hip = rot_z(q[..., 0]) @ rot_x(q[..., 1]) @ rot_y(q[..., 2])
-    down = np.array([0.0, 0.0, -1.0])
-    hip = np.broadcast_to(geometry.hip_in_torso(side), (*q.shape[:-1], 3))
-    knee = hip + geometry.thigh_m * (r_hip @ down)
-    ankle, r_ankle = leg_fk(q, side, geometry=geometry)
+    hip, knee, ankle, r_ankle = _chain(q_leg_rad, side, geometry)
     sole = ankle + r_ankle @ geometry.foot_centre_in_ankle(side)
     return {"hip": hip, "knee": knee, "ankle": ankle, "sole": sole}
 

@@ -95,7 +95,12 @@ def sole_sensor_cop(model: mujoco.MjModel, data: mujoco.MjData):
 
 
 def support_polygon(model: mujoco.MjModel, data: mujoco.MjData, sides=SIDES) -> np.ndarray:
-    """Convex hull (counter-clockwise, (K, 2) [m]) of the sole box corners of the feet ``sides``."""
+    """Convex hull (counter-clockwise, (K, 2) [m]) of the sole box corners of the feet ``sides``
+    ("left", "right" or both)."""
+    sides = tuple(sides)
+    bad = [s for s in sides if s not in SIDES]
+    if not sides or bad:
+        raise LookupNameError(f"sides {sides!r} must name feet out of {SIDES}")
     pts = []
     for s in sides:
         g = data.geom(f"{s[0]}_sole")

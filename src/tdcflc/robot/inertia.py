@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
-from tdcflc.errors import LookupNameError, ParameterError
+from tdcflc.errors import LookupNameError, ParameterError, check_positive
 from tdcflc.robot.model import joint_dof_indices
 
 
@@ -105,7 +105,11 @@ def one_step_response(
     by default, the joints' frictionloss is set to 0 (it hides the instability, SPEC §1).
     The model passed in is not modified.
     """
-    q = _qpos_samples(model, qpos)[0]
+    q = _qpos_samples(model, qpos)
+    if len(q) != 1:
+        raise ParameterError(f"qpos must be one state of shape ({model.nq},), got {np.shape(qpos)}")
+    q = q[0]
+    check_positive("eps", eps)
     v = np.asarray(qvel, dtype=float)
     if v.shape != (model.nv,) or not np.all(np.isfinite(v)):
         raise ParameterError(f"qvel must be finite with shape ({model.nv},), got {np.shape(qvel)}")
