@@ -202,6 +202,9 @@ PRESETS: Mapping[str, ExperimentPreset] = MappingProxyType(
             ),
             reset_s_on_support_change=True,
             quick_duration_s=3.0,
+            # alpha = alpha_max / 2 puts the fastest (pelvis) mode's eigenvalue of I - A_d Mbar at
+            # 0; at margin 0.25 that mode rings at period 2 and doubles the torque TV (docs/sim.md)
+            mbar_margin=0.5,
         ),
     }
 )
