@@ -313,3 +313,39 @@ def test_setting_without_complete_runs_says_so():
     st["controllers"]["tdc"]["joints"] = {}
     text = render_report(res)
     assert "No complete run in this setting, so no joint metrics" in text
+
+
+@pytest.mark.parametrize(
+    ("where", "value", "problem"),
+    [
+        ("wall_time_s", "long", "wall_time_s: must be"),
+        ("real_time_factor", "fast", "real_time_factor: must be a number"),
+        ("torque_limit_nm", "big", "torque_limit_nm: must be a number > 0"),
+        ("n_fell", "two", "n_fell: must be an int"),
+        ("time_s", "soon", "time_s: must be a number"),
+        ("seeds", 5, "seeds: must be a list"),
+        ("mean", "x", "rms_error_rad.mean: must be a finite number"),
+    ],
+)
+def test_malformed_values_are_listed_not_fatal(where, value, problem):
+    """A wrong type anywhere still gives a report: a dash in the table, the problem in Messages."""
+    res = synthetic_results()
+    if where == "wall_time_s":
+        res[where] = value
+    for exp in res["experiments"].values():
+        if where == "seeds":
+            exp["seeds"] = value
+        for st in exp["settings"].values():
+            if where == "torque_limit_nm":
+                st[where] = value
+            for c in st["controllers"].values():
+                if where in ("real_time_factor", "n_fell"):
+                    c[where] = value
+                if where == "time_s":
+                    c["failures"] = [{"seed": 1, "time_s": value, "joint": "j", "reason": "fell"}]
+                for m in (c.get("joints") or {}).values():
+                    if m and where == "mean":
+                        m["rms_error_rad"]["mean"] = value
+    text = render_report(res)
+    messages = text.split("## Messages")[1].split("## Figures")[0]
+    assert "departs from schema" in messages and problem in messages

@@ -19,14 +19,21 @@ _DASH = "—"
 
 
 # -- small formatting helpers ------------------------------------------------------------------
-def _num(x: Any, digits: int = 4) -> str:
-    if x is None:
-        return _DASH
+def _float(x: Any) -> float | None:
+    """``x`` as a finite float, or None (missing, not a number, bool, NaN/inf): a malformed value
+    is shown as a dash (and listed by ``schema.problems``), never a crash."""
+    if x is None or isinstance(x, bool):
+        return None
     try:
         v = float(x)
     except (TypeError, ValueError):
-        return _DASH
-    if not math.isfinite(v):
+        return None
+    return v if math.isfinite(v) else None
+
+
+def _num(x: Any, digits: int = 4) -> str:
+    v = _float(x)
+    if v is None:
         return _DASH
     if v != 0.0 and not 1e-4 <= abs(v) < 1e7:
         return f"{v:.{digits}g}"
@@ -38,13 +45,13 @@ def _num(x: Any, digits: int = 4) -> str:
 
 def _stat(s: Any, scale: float = 1.0, digits: int = 4) -> str:
     """``mean ± std`` of a ``{"mean": .., "std": ..}`` dict, times ``scale``; a dash if missing."""
-    if not isinstance(s, Mapping) or s.get("mean") is None:
+    mean = _float(s.get("mean")) if isinstance(s, Mapping) else None
+    if mean is None:
         return _DASH
-    mean = float(s["mean"]) * scale
-    std = s.get("std")
+    std = _float(s.get("std"))
     if std is None:
-        return _num(mean, digits)
-    return f"{_num(mean, digits)} ± {_num(float(std) * scale, 2)}"
+        return _num(mean * scale, digits)
+    return f"{_num(mean * scale, digits)} ± {_num(std * scale, 2)}"
 
 
 def _metric(m: Mapping[str, Any], key: str, rad_key: str | None, digits: int = 4) -> str:
@@ -55,10 +62,7 @@ def _metric(m: Mapping[str, Any], key: str, rad_key: str | None, digits: int = 4
 
 
 def _mean(s: Any) -> float | None:
-    if isinstance(s, Mapping) and s.get("mean") is not None:
-        v = float(s["mean"])
-        return v if math.isfinite(v) else None
-    return None
+    return _float(s.get("mean")) if isinstance(s, Mapping) else None
 
 
 def _code(name: Any) -> str:

@@ -9,7 +9,6 @@ The schema is documented in ``docs/report.md``.
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 from collections.abc import Mapping, Sequence
@@ -21,6 +20,7 @@ from tdcflc.report._mdformat import (
     _DASH,
     _RAD2DEG,
     _code,
+    _float,
     _mapping,
     _mean,
     _metric,
@@ -102,14 +102,15 @@ METRICS = (
 # -- sections ------------------------------------------------------------------------------------
 def _header(results: Mapping[str, Any]) -> list[str]:
     wall = results.get("wall_time_s")
-    wall_txt = _DASH if wall is None else f"{float(wall):.1f} s ({float(wall) / 60:.1f} min)"
+    wall = _float(wall)
+    wall_txt = _DASH if wall is None else f"{wall:.1f} s ({wall / 60:.1f} min)"
     rtfs = []
     for exp_name, exp in _mapping(results.get("experiments"), "experiments").items():
         for set_name, st in _mapping(exp.get("settings"), f"{exp_name}.settings").items():
             for ctrl, c in _mapping(st.get("controllers"), f"{exp_name}.{set_name}").items():
-                r = c.get("real_time_factor") if isinstance(c, Mapping) else None
-                if r is not None and math.isfinite(float(r)):
-                    rtfs.append((float(r), f"{exp_name} / {set_name} / {ctrl}"))
+                r = _float(c.get("real_time_factor")) if isinstance(c, Mapping) else None
+                if r is not None:
+                    rtfs.append((r, f"{exp_name} / {set_name} / {ctrl}"))
     if rtfs:
         lo, hi = min(rtfs), max(rtfs)
         rtf_txt = f"{lo[0]:.3g}x ({lo[1]}) to {hi[0]:.3g}x ({hi[1]}); per controller below"
@@ -207,9 +208,10 @@ def _paper_comparison(results: Mapping[str, Any]) -> list[str]:
 
 def _at_most(what: str, value: Any, limit: float, words: tuple[str, str], unit: str = "") -> str:
     """``what: **<yes>** (ours v)`` if ``value <= limit``, ``**<no>**`` above; or not measured."""
+    value = _float(value)
     if value is None:
         return f"{what}: not measured."
-    ok = float(value) <= limit
+    ok = value <= limit
     return f"{what}: **{words[0] if ok else words[1]}** (ours {_num(value)}{unit})."
 
 
@@ -256,8 +258,8 @@ def _failure_lines(ctrl: str, failures: Sequence[Any]) -> list[str]:
     lines = []
     for f in list(failures)[:MAX_FAILURES_LISTED]:
         f = f if isinstance(f, Mapping) else {}
-        t = f.get("time_s")
-        when = _DASH if t is None else f"{float(t):.3f} s"
+        t = _float(f.get("time_s"))
+        when = _DASH if t is None else f"{t:.3f} s"
         lines.append(
             f"- `{ctrl}`, seed {f.get('seed', _DASH)}: at {when}, joint "
             f"`{f.get('joint', _DASH)}`: {f.get('reason', 'no reason recorded')}"
@@ -293,7 +295,10 @@ def _setting(
         out += [str(st["description"]), ""]
     mbar = _mapping(st.get("mbar"), f"{exp_name}.{set_name}.mbar")
     limit = st.get("torque_limit_nm")
-    limit_txt = "none (as in the paper)" if limit is None else f"{float(limit):g} N m"
+    if limit is None:
+        limit_txt = "none (as in the paper)"
+    else:
+        limit_txt = _DASH if _float(limit) is None else f"{_float(limit):g} N m"
     mbar_txt = ", ".join(f"{j} {_num(v, 3)}" for j, v in mbar.items()) if mbar else _DASH
     out += [f"- M̄ [kg m²]: {mbar_txt}", f"- torque limit: {limit_txt}", ""]
     controllers = _mapping(st.get("controllers"), f"{exp_name}.{set_name}.controllers")
@@ -391,7 +396,7 @@ def _overview(exp_name: str, settings: Mapping[str, Any], key_joints: Sequence[s
                 continue
             m = _mapping(c.get("joints"), "joints").get(joint)
             cell = _stat(m.get("rms_error_deg"), digits=3) if isinstance(m, Mapping) else _DASH
-            bad = int(c.get("n_fell") or 0) + int(c.get("n_diverged") or 0)
+            bad = sum(int(_float(c.get(k)) or 0) for k in ("n_fell", "n_diverged"))
             if bad:
                 cell += f" ({bad}/{c.get('n_runs', '?')} failed)"
             row.append(cell)
@@ -416,6 +421,8 @@ def _experiments(results: Mapping[str, Any], key_joints: Mapping[str, Sequence[s
         exp = _mapping(exp, f"experiments.{exp_name}")
         out += [f"### Experiment `{exp_name}`", ""]
         seeds = exp.get("seeds") or []
+        if not isinstance(seeds, (list, tuple)):
+            seeds = [seeds]
         out += [
             f"Seeds ({len(seeds)}, the same for every controller): "
             f"{', '.join(map(str, seeds)) or _DASH}",
@@ -446,7 +453,8 @@ def _experiments(results: Mapping[str, Any], key_joints: Mapping[str, Sequence[s
 
 
 def _messages(results: Mapping[str, Any]) -> list[str]:
-    msgs = list(results.get("messages") or [])
+    raw = results.get("messages") or []
+    msgs = list(raw) if isinstance(raw, (list, tuple)) else [str(raw)]
     found = problems(results)
     if found:
         listed = found[:MAX_SCHEMA_PROBLEMS_LISTED]

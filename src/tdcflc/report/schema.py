@@ -38,6 +38,10 @@ JOINT_METRICS = (
 )
 
 
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
 def _stat_problem(where: str, s: Any) -> str | None:
     if not isinstance(s, Mapping) or "mean" not in s or "std" not in s:
         return f"{where}: must be {{'mean': float, 'std': float}}, got {s!r:.60}"
@@ -71,8 +75,10 @@ def _controller_problems(where: str, c: Any) -> list[str]:
             missing = [k for k in FAILURE_KEYS if not isinstance(f, Mapping) or k not in f]
             if missing:
                 out.append(f"{where}.failures[{i}]: missing {', '.join(missing)}")
+            elif f["time_s"] is not None and not _is_number(f["time_s"]):
+                out.append(f"{where}.failures[{i}].time_s: must be a number, got {f['time_s']!r}")
     rtf = c.get("real_time_factor")
-    if rtf is not None and not isinstance(rtf, (int, float)):
+    if rtf is not None and not _is_number(rtf):
         out.append(f"{where}.real_time_factor: must be a number or null, got {rtf!r}")
     joints = c.get("joints")
     if joints is None:  # no complete run: null for all joints, or null per joint below
@@ -117,12 +123,18 @@ def problems(results: Any) -> list[str]:
             for k in ("config", "seeds", "settings"):
                 if k not in exp:
                     out.append(f"experiments.{e}.{k}: missing")
+            if "seeds" in exp and not isinstance(exp["seeds"], list):
+                out.append(f"experiments.{e}.seeds: must be a list, got {exp['seeds']!r:.60}")
             for s, st in (exp.get("settings") or {}).items():
                 where = f"experiments.{e}.settings.{s}"
                 if not isinstance(st, Mapping):
                     out.append(f"{where}: must be an object")
                     continue
                 out += [f"{where}.{k}: missing" for k in SETTING_KEYS if k not in st]
+                limit = st.get("torque_limit_nm")
+                if limit is not None and not (_is_number(limit) and limit > 0):
+                    out.append(f"{where}.torque_limit_nm: must be a number > 0 or null, "
+                               f"got {limit!r}")  # fmt: skip
                 for c, ctrl in (st.get("controllers") or {}).items():
                     out += _controller_problems(f"{where}.controllers.{c}", ctrl)
     pc = results.get("paper_comparison")
