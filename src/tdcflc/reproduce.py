@@ -325,7 +325,9 @@ def _walk_figures(
     from tdcflc.report import media
 
     model = p.model_by_limit[p.preset.setting(FIGURE_SETTING).torque_limit_nm]
-    res = media.render_filmstrip(model, r.qpos, r.t_s, run.file("fig10_filmstrip.png"))
+    res = media.render_filmstrip(
+        model, r.qpos, r.t_s, run.file("fig10_filmstrip.png"), camera="track"
+    )
     if res.path is None:
         log(f"fig10_filmstrip: rendering unavailable: {res.message}")
     else:

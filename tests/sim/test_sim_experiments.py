@@ -123,3 +123,12 @@ def test_logged_cop_and_foot_forces_match_the_contact_forces():
         force, [per_foot["left"]["force_n"], per_foot["right"]["force_n"]], rtol=1e-6
     )
     assert force.sum() == pytest.approx(total, rel=1e-6)
+    # the compiled path the loop uses gives the same numbers
+    from tdcflc.sim.runner import _sensor_contacts
+
+    cop2, ffn2, ph2 = np.full((1, 2), np.nan), np.zeros((1, 2)), np.zeros(1, dtype=np.int8)
+    lay = np.array(probe.sensor_adr, dtype=np.int64)
+    _sensor_contacts(0, data.sensordata, lay, 1.0, cop2, ffn2, ph2)
+    np.testing.assert_allclose(cop2[0], cop, atol=1e-12)
+    np.testing.assert_allclose(ffn2[0], force, atol=1e-12)
+    assert ph2[0] == phase

@@ -256,11 +256,45 @@ class SimResult:
 
 # --------------------------------------------------------------------------- compiled kernels
 @numba.njit(cache=True)
-def _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app):  # pragma: no cover
+def _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app, log_tau_app, k):
+    # pragma: no cover  (compiled); logs the applied torque of tick k - 1
     for i in range(qadr.size):
         q[i] = qpos[qadr[i]]
         qd[i] = qvel[dadr[i]]
         tau_app[i] = act_force[aid[i]] * gear[i]
+        if k > 0:
+            log_tau_app[k - 1, i] = tau_app[i]
+
+
+@numba.njit(cache=True)
+def _sensor_contacts(k, sd, lay, threshold, cop, ffn, measured):  # pragma: no cover
+    # per foot f: lay[f] = (adr, force offset, torque offset or -1, pos offset); see
+    # _ContactProbe.measure for the formula (CoP = p + (-T_y, T_x) / F_z)
+    mx = 0.0
+    my = 0.0
+    total = 0.0
+    code = 0
+    for f in range(2):
+        adr, fo, to, po = lay[f, 0], lay[f, 1], lay[f, 2], lay[f, 3]
+        fn = sd[adr + fo + 2]
+        if sd[adr] > 0 and fn > 0:
+            cx = sd[adr + po]
+            cy = sd[adr + po + 1]
+            if to >= 0:
+                cx -= sd[adr + to + 1] / fn
+                cy += sd[adr + to] / fn
+            mx += fn * cx
+            my += fn * cy
+            total += fn
+        else:
+            fn = 0.0
+        ffn[k, f] = fn
+        if fn > threshold:
+            code += 1 + f
+    if total > 0:
+        cop[k, 0] = mx / total
+        cop[k, 1] = my / total
+    measured[k] = code
 
 
 @numba.njit(cache=True)
@@ -572,7 +606,12 @@ def simulate(
 
     qpos, qvel, act_force = data.qpos, data.qvel, data.actuator_force
     ctrl, qfrc, xpos, xmat = data.ctrl, data.qfrc_applied, data.xpos, data.xmat
-    _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app)
+    ltapp = log["tau_app"]
+    _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app, ltapp, 0)
+    lay = None
+    if probe.enabled and probe.sensor_adr is not None:
+        lay = np.array(probe.sensor_adr, dtype=np.int64)
+    sdata, thr = data.sensordata, float(options.contact_threshold_n)
     rt = []
     for g, sl in zip(groups, slices, strict=True):
         g.controller.reset(q[sl].copy(), qd[sl].copy(), None)
@@ -595,7 +634,6 @@ def simulate(
     change[1:] = support[1:] != support[:-1]
     every = int(options.contact_log_every)
     lq, lqd, ltau, lcoul, lvisc = log["q"], log["qd"], log["tau"], log["coul"], log["visc"]
-    ltapp = log["tau_app"]
     coul, eps, visc, noise = (
         table.coulomb_nm,
         table.smoothing_rad_s,
@@ -615,10 +653,12 @@ def simulate(
     t_wall = time.perf_counter()
     for k in range(n_steps):
         if k:
-            _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app)
-            ltapp[k - 1] = tau_app
+            _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app, ltapp, k)
         if probe.enabled and k % every == 0:
-            measured[k] = probe.measure(model, data, cop[k], ffn[k])
+            if lay is not None:
+                _sensor_contacts(k, sdata, lay, thr, cop, ffn, measured)
+            else:
+                measured[k] = probe.measure(model, data, cop[k], ffn[k])
         for ctl, sl, qv, qdv, tav, qrg, qdrg, qddrg, ls, lc, rs in rt:
             if rs and change[k]:
                 _restart_s(ctl, qv, qdv, tav)
@@ -665,8 +705,7 @@ def simulate(
             status, fault_joint, k_done = Status.SOLVER_RESET, -1, k + 1
             break
     else:
-        _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app)
-        ltapp[n_steps - 1] = tau_app
+        _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app, ltapp, n_steps)
     wall = time.perf_counter() - t_wall
 
     failure = None
