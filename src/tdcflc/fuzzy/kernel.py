@@ -31,6 +31,7 @@ H_F_KNOTS, H_F_SEGVAL, H_F_SAMP, H_F_GL_X, H_F_GL_W = 29, 30, 31, 32, 33
 H_N_MF = 34
 H_SEGACT_START, H_SEGACT = 35, 36  # per output: per segment, the sets non-zero there
 H_PIV_START, H_PIV_RULES, H_DENSE, H_N_DENSE = 37, 38, 39, 40  # sparse rule firing
+H_HAS_NOT = 41  # 1 if some clause is negated
 HEADER_SIZE = 44
 
 # operator codes
@@ -112,7 +113,7 @@ def _add_cross(p0, p1, q0, q1, work, w_cand, nc):
     return nc
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire, nf):
     """Defuzzified value of output ``o`` given the ``nf`` fired rules (index, strength) at
     work[w_fire:]."""
@@ -124,6 +125,7 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
     default = fd[ia[H_F_DEFAULT] + o]
     # components: one per output set (max aggregation: max over its rules) or one per rule
     n_comp = 0
+    fired = False  # every fired rule has strength > 0
     if agg == AGG_MAX:
         for k in range(o_nsets):
             work[w_alpha + k] = 0.0
@@ -132,6 +134,7 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
             r = int(work[w_fire + 2 * q])
             c = ia[ia[H_CONS] + r * n_out + o]
             if c > 0:
+                fired = True
                 fr = work[w_fire + 2 * q + 1]
                 if fr > work[w_alpha + c - 1]:
                     work[w_alpha + c - 1] = fr
@@ -145,10 +148,7 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
                 work[w_alpha + n_comp] = fr
                 work[w_cset + n_comp] = c - 1
                 n_comp += 1
-    fired = False
-    for q in range(n_comp):
-        if work[w_alpha + q] > 0.0:
-            fired = True
+        fired = n_comp > 0
     if not fired:
         return default
 
@@ -278,6 +278,52 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
             else:
                 area += 0.5 * h * (fa + fb)
                 moment += h * (fa * (2.0 * x0 + x1) + fb * (x0 + 2.0 * x1)) / 6.0
+            continue
+        if n_act == 2 and imp == IMP_MIN and agg == AGG_MAX and not need_pieces:
+            # two implied sets max(min(a1, l1(t)), min(a2, l2(t))): the common max-min case
+            c = int(work[w_act])
+            b = segval0 + (s * o_nsets + int(work[w_cset + c])) * 2
+            vl1 = fd[b]
+            dv1 = fd[b + 1] - vl1
+            a1 = work[w_alpha + c]
+            c = int(work[w_act + 1])
+            b = segval0 + (s * o_nsets + int(work[w_cset + c])) * 2
+            vl2 = fd[b]
+            dv2 = fd[b + 1] - vl2
+            a2 = work[w_alpha + c]
+            work[w_cand] = 0.0
+            work[w_cand + 1] = 1.0
+            nc = _add_cross(vl1, vl1 + dv1, a1, a1, work, w_cand, 2)
+            nc = _add_cross(vl2, vl2 + dv2, a2, a2, work, w_cand, nc)
+            nc = _add_cross(vl1, vl1 + dv1, vl2, vl2 + dv2, work, w_cand, nc)
+            nc = _add_cross(vl1, vl1 + dv1, a2, a2, work, w_cand, nc)
+            nc = _add_cross(a1, a1, vl2, vl2 + dv2, work, w_cand, nc)
+            for i in range(1, nc):
+                v = work[w_cand + i]
+                j = i - 1
+                while j >= 0 and work[w_cand + j] > v:
+                    work[w_cand + j + 1] = work[w_cand + j]
+                    j -= 1
+                work[w_cand + j + 1] = v
+            ta = 0.0
+            m1 = vl1
+            m2 = vl2
+            fa = max(min(a1, m1), min(a2, m2))
+            ya = x0
+            for i in range(1, nc):
+                tb = work[w_cand + i]
+                if tb <= ta:
+                    continue
+                m1 = vl1 + dv1 * tb
+                m2 = vl2 + dv2 * tb
+                fb = max(min(a1, m1), min(a2, m2))
+                yb = x1 if tb == 1.0 else x0 + tb * h
+                dy = yb - ya
+                area += 0.5 * dy * (fa + fb)
+                moment += dy * (fa * (2.0 * ya + yb) + fb * (ya + 2.0 * yb)) / 6.0
+                ta = tb
+                fa = fb
+                ya = yb
             continue
         # candidate break parameters t in (0, 1)
         work[w_cand + 0] = 0.0
@@ -486,6 +532,7 @@ def evaluate_into(x, out, fd, ia, work):
     conn = ia[H_CONN]
     wgt = ia[H_F_WEIGHT]
     clip = ia[H_CLIP] == 1
+    has_not = ia[H_HAS_NOT] == 1
     piv_start = ia[H_PIV_START]
     piv_rules = ia[H_PIV_RULES]
     dense = ia[H_DENSE]
@@ -506,7 +553,8 @@ def evaluate_into(x, out, fd, ia, work):
                 p = mf_par + 4 * m
                 d = _mf(ia[mf_kind + m], fd[p], fd[p + 1], fd[p + 2], fd[p + 3], v)
                 work[w_deg + 2 * m] = d  # slot of "is"
-                work[w_deg + 2 * m + 1] = 1.0 - d  # slot of "is not"
+                if has_not:
+                    work[w_deg + 2 * m + 1] = 1.0 - d  # slot of "is not"
         work[w_deg + 2 * n_mf] = 1.0  # slot of an unused input in an and-rule
         work[w_deg + 2 * n_mf + 1] = 0.0  # ... in an or-rule
         # sparse firing: an and-rule with a plain clause on MF m can fire only if mu_m > 0, so

@@ -310,6 +310,7 @@ def _pack(fis: MamdaniFIS) -> tuple[np.ndarray, np.ndarray, int]:
     iput(K.H_PIV_RULES, [k for p in pivots for k in p] or [0])
     iput(K.H_DENSE, dense or [0])
     header[K.H_N_DENSE] = len(dense)
+    header[K.H_HAS_NOT] = int(any(a < 0 for r in fis.rules for a in r.antecedent))
     iput(K.H_CONS, [r.consequent for r in fis.rules])
     fput(K.H_F_WEIGHT, [r.weight for r in fis.rules])
 
