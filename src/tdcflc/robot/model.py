@@ -221,6 +221,7 @@ class _Builder:
             pos=_fmt(c),
             size=_fmt((lx / 2 + 0.002, ly / 2 + 0.002, 0.005)),
             rgba="0 0.6 1 0.3",
+            group="4",  # hidden in renders (MuJoCo shows site groups 0-2 by default)
         )
 
     def arm_chain(self, torso: ET.Element, side: str) -> None:
