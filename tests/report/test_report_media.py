@@ -138,30 +138,21 @@ def _fake_render_module(monkeypatch, behaviour):
     monkeypatch.setitem(sys.modules, "tdcflc.robot.render", mod)
 
 
-def test_render_calls_report_unavailable_gl_instead_of_crashing(tmp_path, monkeypatch):
-    def unavailable(model, qpos, *, camera, width, height):
-        raise RenderingUnavailableError("no EGL, no OSMesa")
-        yield  # a generator, like the real one
+def _unavailable_lazily(model, qpos, *, camera, width, height):
+    raise RenderingUnavailableError("no EGL, no OSMesa")
+    yield  # a generator: fails on the first frame
 
-    _fake_render_module(monkeypatch, unavailable)
+
+def _unavailable_at_the_call(model, qpos, *, camera, width, height):
+    raise RenderingUnavailableError("no EGL, no OSMesa")  # like the real one: before any frame
+
+
+@pytest.mark.parametrize("behaviour", [_unavailable_lazily, _unavailable_at_the_call])
+def test_render_calls_report_unavailable_gl_instead_of_crashing(tmp_path, monkeypatch, behaviour):
+    _fake_render_module(monkeypatch, behaviour)
     q = np.zeros((100, 2))
     res = render_filmstrip(_FakeModel(), q, np.arange(100) * 0.001, tmp_path / "f.png")
     assert res.path is None and "rendering unavailable" in res.message and "no EGL" in res.message
-    res = render_video(_FakeModel(), q, 30, tmp_path / "v.mp4", progress=False)
-    assert res.path is None and "video not written" in res.message
-    assert list(tmp_path.iterdir()) == []
-
-
-def test_render_calls_report_gl_that_fails_at_the_call(tmp_path, monkeypatch):
-    """The real render_frames raises when it is called (before returning the frame iterator)."""
-
-    def unavailable_now(model, qpos, *, camera, width, height):
-        raise RenderingUnavailableError("no EGL, no OSMesa")
-
-    _fake_render_module(monkeypatch, unavailable_now)
-    q = np.zeros((100, 2))
-    res = render_filmstrip(_FakeModel(), q, np.arange(100) * 0.001, tmp_path / "f.png")
-    assert res.path is None and "no EGL" in res.message
     res = render_video(_FakeModel(), q, 30, tmp_path / "v.mp4", progress=False)
     assert res.path is None and "video not written" in res.message and "no EGL" in res.message
     assert list(tmp_path.iterdir()) == []
