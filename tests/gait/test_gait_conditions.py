@@ -77,3 +77,14 @@ def test_conditions_are_measured_not_assumed():
     bad = type(tr)(**{**tr.__dict__, "q": q})
     assert walking_conditions(bad)["c2.max |coronal angle L - R| [deg]"] > 0.5
     assert walking_conditions(bad)["c3.max foot tilt [deg]"] > 0.5
+
+
+def test_shipped_joint_angles_stay_inside_the_model_joint_limits(shipped):
+    """MuJoCo would clamp a planned angle beyond a joint limit; none comes within 0.1 rad."""
+    from tdcflc.robot.joints import JOINT_NAMES
+    from tdcflc.robot.model import build_model
+
+    tr, _ = shipped
+    m = build_model()
+    lim = np.array([m.jnt_range[m.joint(j).id] for j in JOINT_NAMES])
+    assert np.all(tr.q >= lim[:, 0] + 0.1) and np.all(tr.q <= lim[:, 1] - 0.1)
