@@ -22,6 +22,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
+import numba.core.errors
 import numpy as np
 
 from tdcflc.errors import ParameterError, check_choice
@@ -197,7 +198,15 @@ class MamdaniFIS:
         n_in, n_out = self.n_inputs, self.n_outputs
 
         def ev(x: np.ndarray, out: np.ndarray) -> None:
-            status = kern(x, out, fd, ia, work)
+            try:
+                status = kern(x, out, fd, ia, work)
+            except (TypeError, ValueError, NotImplementedError, numba.core.errors.TypingError):
+                raise ParameterError(
+                    f"evaluator: x must be a float64 array of shape (n, {n_in}) and out a "
+                    f"C-contiguous float64 array of n*{n_out} elements; got x "
+                    f"{getattr(x, 'dtype', type(x).__name__)} {np.shape(x)}, out "
+                    f"{getattr(out, 'dtype', type(out).__name__)} {np.shape(out)}"
+                ) from None
             if status:
                 if status < 0:
                     raise ParameterError(
