@@ -99,6 +99,8 @@ class ExperimentPreset:
     """Poses along the trajectory at which the one-step response is sampled."""
     reset_s_on_support_change: bool = False
     """Restart s at each planned support change (against double-support wind-up, SPEC §1)."""
+    leak_hz: float = 0.0
+    """Leak of s [Hz] of the TDC controllers (``TDC(leak_hz=...)``; 0 = the paper's integral)."""
     quick_duration_s: float | None = None
     """Simulated time of a ``--quick`` run [s]; None = the whole trajectory."""
     failure_max_error_rad: float = 1.0
@@ -129,6 +131,7 @@ class ExperimentPreset:
             "mbar_margin": self.mbar_margin,
             "mbar_samples": self.mbar_samples,
             "reset_s_on_support_change": self.reset_s_on_support_change,
+            "leak_hz": self.leak_hz,
             "quick_duration_s": self.quick_duration_s,
             "correction_design": None if self.design is None else dict(self.design),
             "control_dt_s": 1e-3,
@@ -200,7 +203,10 @@ PRESETS: Mapping[str, ExperimentPreset] = MappingProxyType(
                     torque_limit_nm=2.5,
                 ),
             ),
-            reset_s_on_support_change=True,
+            # Double-support wind-up guard (docs/sim.md): a leak on s; restarting s at every
+            # support change dropped its integral action and raised the mean RMS error 5x.
+            reset_s_on_support_change=False,
+            leak_hz=0.5,
             quick_duration_s=3.0,
             # alpha = alpha_max / 2 puts the fastest (pelvis) mode's eigenvalue of I - A_d Mbar at
             # 0; at margin 0.25 that mode rings at period 2 and doubles the torque TV (docs/sim.md)
@@ -416,13 +422,17 @@ def prepare_with(preset: ExperimentPreset, traj, *, quick: bool = False) -> Prep
 ControllerFactory = Callable[..., object]
 
 
-def default_controller_factory(name: str, n: int, *, mbar, dt, kp, kd, torque_limit, design=None):
+def default_controller_factory(
+    name: str, n: int, *, mbar, dt, kp, kd, torque_limit, design=None, leak_hz=0.0
+):
     """:func:`tdcflc.control.make_controller`; ``design`` a dict of CorrectionDesign fields."""
     make_controller = need("tdcflc.control", "make_controller")
     kw = {}
     if design is not None:
         kw["design"] = need("tdcflc.control", "CorrectionDesign")(**dict(design))
-    return make_controller(name, n, mbar=mbar, dt=dt, kp=kp, kd=kd, torque_limit=torque_limit, **kw)
+    return make_controller(
+        name, n, mbar=mbar, dt=dt, kp=kp, kd=kd, torque_limit=torque_limit, leak_hz=leak_hz, **kw
+    )
 
 
 def run_case(
@@ -450,6 +460,7 @@ def run_case(
         kd=preset.kd,
         torque_limit=st.torque_limit_nm,
         design=preset.design,
+        leak_hz=preset.leak_hz,
     )
     groups = [
         ControlGroup(
