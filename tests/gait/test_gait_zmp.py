@@ -42,6 +42,19 @@ def test_rigid_translation_gives_the_exact_cart_table_zmp(inv):
     np.testing.assert_allclose(force, mass * (a + np.array([0, 0, G])), rtol=1e-9)
 
 
+def test_cart_table_input_is_checked():
+    from tdcflc.errors import ParameterError
+
+    t = np.arange(5) * 1e-3
+    with pytest.raises(ParameterError, match="com"):
+        cart_table_zmp(t, np.zeros((4, 3)))
+    with pytest.raises(ParameterError, match="evenly spaced"):
+        cart_table_zmp(np.array([0.0, 1e-3, 3e-3, 4e-3, 5e-3]), np.zeros((5, 3)))
+    # a CoM at rest: the ZMP is its projection
+    np.testing.assert_allclose(cart_table_zmp(t, np.tile([0.01, -0.02, 0.2], (5, 1))),
+                               np.tile([0.01, -0.02], (5, 1)), atol=1e-12)  # fmt: skip
+
+
 def test_zmp_from_wrench_moves_the_torque_to_the_ground():
     # 10 N straight up through (0.02, -0.01, 0.3) plus a pure torque about x: p_y shifts by n_x/f_z
     f = np.array([[0.0, 0.0, 10.0]])

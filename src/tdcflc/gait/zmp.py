@@ -122,7 +122,18 @@ def zmp_from_wrench(origin: np.ndarray, force: np.ndarray, torque: np.ndarray) -
 
 
 def cart_table_zmp(t: np.ndarray, com: np.ndarray) -> np.ndarray:
-    """Cart-table ZMP (T, 2): p = c_xy − (c_z / g) c̈_xy, c̈ by finite differences [m]."""
+    """Cart-table ZMP (T, 2): p = c_xy − (c_z / g) c̈_xy, c̈ by finite differences [m].
+
+    ``t`` (T,) [s] evenly spaced, T >= 3 (second-order differences); ``com`` (T, 3) [m].
+    """
+    t = np.asarray(t, dtype=float)
+    com = np.asarray(com, dtype=float)
+    if t.ndim != 1 or len(t) < 3 or com.shape != (len(t), 3):
+        raise ParameterError(
+            f"t must be (T,) with T >= 3 and com (T, 3); got {t.shape} and {com.shape}"
+        )
     dt = float(t[1] - t[0])
+    if not (dt > 0 and np.allclose(np.diff(t), dt, rtol=1e-6, atol=0.0)):
+        raise ParameterError("t [s] must be increasing and evenly spaced for the cart-table ZMP")
     acc = np.gradient(np.gradient(com[:, :2], dt, axis=0, edge_order=2), dt, axis=0, edge_order=2)
     return com[:, :2] - (com[:, 2:3] / GRAVITY_M_S2) * acc
