@@ -124,11 +124,10 @@ def test_logged_cop_and_foot_forces_match_the_contact_forces():
     )
     assert force.sum() == pytest.approx(total, rel=1e-6)
     # the compiled path the loop uses gives the same numbers
-    from tdcflc.sim.runner import _sensor_contacts
+    from tdcflc.sim.runner import _contacts_into
 
-    cop2, ffn2, ph2 = np.full((1, 2), np.nan), np.zeros((1, 2)), np.zeros(1, dtype=np.int8)
-    lay = np.array(probe.sensor_adr, dtype=np.int64)
-    _sensor_contacts(0, data.sensordata, lay, 1.0, cop2, ffn2, ph2)
-    np.testing.assert_allclose(cop2[0], cop, atol=1e-12)
-    np.testing.assert_allclose(ffn2[0], force, atol=1e-12)
-    assert ph2[0] == phase
+    C = np.full((1, 5), np.nan)
+    _contacts_into(0, data.sensordata, np.array(probe.sensor_adr, dtype=np.int64), 1.0, C)
+    np.testing.assert_allclose(C[0, 0:2], cop, atol=1e-12)
+    np.testing.assert_allclose(C[0, 2:4], force, atol=1e-12)
+    assert C[0, 4] == phase

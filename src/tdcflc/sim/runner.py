@@ -255,21 +255,18 @@ class SimResult:
 
 
 # --------------------------------------------------------------------------- compiled kernels
+# Packed arrays (few arguments: numba checks every argument's type on each call, ~75 ns each):
+#   st  (4, n)            q, qd, tau command, tau applied of the controlled joints
+#   idx (3, n) int64      qpos address, dof address, actuator id
+#   par (4, n)            actuator gear, Coulomb F_c, smoothing v_eps, viscous b
+#   L   (6, T, n)         logs of q, qd, tau command, tau applied, Coulomb, viscous
+#   C   (T, 5)            CoP x, y [m], left / right normal force [N], measured support code
+#   crit (5,)             min base height, min cos(tilt), max |error|, max |qd|, base body id
 @numba.njit(cache=True)
-def _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app, log_tau_app, k):
-    # pragma: no cover  (compiled); logs the applied torque of tick k - 1
-    for i in range(qadr.size):
-        q[i] = qpos[qadr[i]]
-        qd[i] = qvel[dadr[i]]
-        tau_app[i] = act_force[aid[i]] * gear[i]
-        if k > 0:
-            log_tau_app[k - 1, i] = tau_app[i]
-
-
-@numba.njit(cache=True)
-def _sensor_contacts(k, sd, lay, threshold, cop, ffn, measured):  # pragma: no cover
-    # per foot f: lay[f] = (adr, force offset, torque offset or -1, pos offset); see
-    # _ContactProbe.measure for the formula (CoP = p + (-T_y, T_x) / F_z)
+def _contacts_into(k, sd, lay, threshold, C):  # pragma: no cover - compiled
+    # per foot f: lay[f] = (sensor adr, force offset, torque offset or -1, pos offset); the wrench
+    # acts at the force-weighted centroid p, the CoP is where it has no horizontal torque:
+    # c = p + (-T_y, T_x) / F_z
     mx = 0.0
     my = 0.0
     total = 0.0
@@ -288,53 +285,67 @@ def _sensor_contacts(k, sd, lay, threshold, cop, ffn, measured):  # pragma: no c
             total += fn
         else:
             fn = 0.0
-        ffn[k, f] = fn
+        C[k, 2 + f] = fn
         if fn > threshold:
             code += 1 + f
     if total > 0:
-        cop[k, 0] = mx / total
-        cop[k, 1] = my / total
-    measured[k] = code
+        C[k, 0] = mx / total
+        C[k, 1] = my / total
+    C[k, 4] = code
 
 
 @numba.njit(cache=True)
-def _apply(
-    k, q, qd, tau, q_ref, qd_ref, ctrl, qfrc, dadr, aid, coul, eps, visc, noise,
-    log_q, log_qd, log_tau, log_coul, log_visc, qpos, log_qpos,
-    xpos, xmat, base_body, min_z, min_cos, max_err, max_vel, fault,
-):  # fmt: skip  # pragma: no cover
-    n = q.size
+def _post(k, qpos, qvel, act_force, sd, idx, par, st, L, lay, C, threshold, every):
+    # pragma: no cover - compiled. After a step: the state of tick k, the applied torque of
+    # tick k - 1, and the contacts of tick k (every ``every`` ticks).
+    n = st.shape[1]
     for i in range(n):
-        log_q[k, i] = q[i]
-        log_qd[k, i] = qd[i]
-        log_tau[k, i] = tau[i]
+        st[0, i] = qpos[idx[0, i]]
+        st[1, i] = qvel[idx[1, i]]
+        st[3, i] = act_force[idx[2, i]] * par[0, i]
+        if k > 0:
+            L[3, k - 1, i] = st[3, i]
+    if lay.shape[0] == 2 and k < C.shape[0] and k % every == 0:
+        _contacts_into(k, sd, lay, threshold, C)
+
+
+@numba.njit(cache=True)
+def _pre(k, st, idx, par, qr, noise, L, log_qpos, qpos, xpos, xmat, ctrl, qfrc, crit, fault):
+    # pragma: no cover - compiled. Before a step: log, check, apply disturbances and commands.
+    n = st.shape[1]
+    for i in range(n):
+        L[0, k, i] = st[0, i]
+        L[1, k, i] = st[1, i]
+        L[2, k, i] = st[2, i]
     for j in range(qpos.size):
         log_qpos[k, j] = qpos[j]
     for i in range(n):
-        if not (np.isfinite(q[i]) and np.isfinite(qd[i]) and np.isfinite(tau[i])):
+        if not (np.isfinite(st[0, i]) and np.isfinite(st[1, i]) and np.isfinite(st[2, i])):
             fault[0] = i
             return 1
     for i in range(n):
-        if abs(q_ref[k, i] - q[i]) > max_err:
+        if abs(qr[k, i] - st[0, i]) > crit[2]:
             fault[0] = i
             return 2
-        if abs(qd[i]) > max_vel:
+        if abs(st[1, i]) > crit[3]:
             fault[0] = i
             return 3
-    if base_body >= 0:
-        if xpos[base_body, 2] < min_z:
+    base = int(crit[4])
+    if base >= 0:
+        if xpos[base, 2] < crit[0]:
             fault[0] = -1
             return 4
-        if xmat[base_body, 8] < min_cos:
+        if xmat[base, 8] < crit[1]:
             fault[0] = -1
             return 5
     for i in range(n):
-        c = coulomb_torque(qd[i], coul[i], eps[i])  # F_c sgn(qd), opposing motion
-        v = -visc[i] * qd[i]
-        log_coul[k, i] = c
-        log_visc[k, i] = v
-        qfrc[dadr[i]] = c + v + noise[k, i]
-        ctrl[aid[i]] = tau[i]
+        qd = st[1, i]
+        c = coulomb_torque(qd, par[1, i], par[2, i])  # F_c sgn(qd), opposing motion
+        v = -par[3, i] * qd
+        L[4, k, i] = c
+        L[5, k, i] = v
+        qfrc[idx[1, i]] = c + v + noise[k, i]
+        ctrl[idx[2, i]] = st[2, i]
     return 0
 
 
@@ -590,28 +601,31 @@ def simulate(
     probe = _ContactProbe(model, options)
 
     n = len(names)
-    q = np.zeros(n)
-    qd = np.zeros(n)
-    tau = np.zeros(n)
-    tau_app = np.zeros(n)
+    st = np.zeros((4, n))
+    q, qd, tau, tau_app = st[0], st[1], st[2], st[3]
+    idx = np.stack([qadr, dadr, aid]).astype(np.int64)
+    par = np.stack([gear, table.coulomb_nm, table.smoothing_rad_s, table.viscous_nm_s_rad])
+    noise = table.noise
     fault = np.zeros(1, dtype=np.int64)
-    log = {
-        k: np.zeros((n_steps, n))
-        for k in ("q", "qd", "tau", "tau_app", "coul", "visc", "s", "corr")
-    }
+    L = np.zeros((6, n_steps, n))
+    log_s = np.zeros((n_steps, n))
+    log_corr = np.zeros((n_steps, n))
     log_qpos = np.zeros((n_steps, model.nq))
-    cop = np.full((n_steps, 2), np.nan)
-    ffn = np.full((n_steps, 2), np.nan)
-    measured = np.zeros(n_steps, dtype=np.int8)
-
-    qpos, qvel, act_force = data.qpos, data.qvel, data.actuator_force
-    ctrl, qfrc, xpos, xmat = data.ctrl, data.qfrc_applied, data.xpos, data.xmat
-    ltapp = log["tau_app"]
-    _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app, ltapp, 0)
-    lay = None
+    C = np.full((n_steps, 5), np.nan)
+    C[:, 4] = 0.0
+    crit_a = np.array(
+        [min_z, crit.min_cos_tilt, crit.max_abs_error_rad, crit.max_abs_velocity_rad_s, base]
+    )
+    lay = np.zeros((0, 4), dtype=np.int64)
     if probe.enabled and probe.sensor_adr is not None:
         lay = np.array(probe.sensor_adr, dtype=np.int64)
-    sdata, thr = data.sensordata, float(options.contact_threshold_n)
+    slow_probe = probe.enabled and probe.sensor_adr is None
+    every = int(options.contact_log_every)
+    thr = float(options.contact_threshold_n)
+
+    qpos, qvel, act_force, sdata = data.qpos, data.qvel, data.actuator_force, data.sensordata
+    ctrl, qfrc, xpos, xmat = data.ctrl, data.qfrc_applied, data.xpos, data.xmat
+    _post(0, qpos, qvel, act_force, sdata, idx, par, st, L, lay, C, thr, every)
     rt = []
     for g, sl in zip(groups, slices, strict=True):
         g.controller.reset(q[sl].copy(), qd[sl].copy(), None)
@@ -625,88 +639,42 @@ def simulate(
                 qr[:, sl],
                 qdr[:, sl],
                 qddr[:, sl],
-                log["s"][:, sl],
-                log["corr"][:, sl],
+                log_s[:, sl],
+                log_corr[:, sl],
                 g.reset_on_support_change,
             )
         )
     change = np.zeros(n_steps, dtype=bool)
     change[1:] = support[1:] != support[:-1]
-    every = int(options.contact_log_every)
-    lq, lqd, ltau, lcoul, lvisc = log["q"], log["qd"], log["tau"], log["coul"], log["visc"]
-    coul, eps, visc, noise = (
-        table.coulomb_nm,
-        table.smoothing_rad_s,
-        table.viscous_nm_s_rad,
-        table.noise,
-    )
-    min_cos, max_err, max_vel = (
-        crit.min_cos_tilt,
-        crit.max_abs_error_rad,
-        crit.max_abs_velocity_rad_s,
-    )
     step = mujoco.mj_step
     status = Status.OK
     fault_joint = 0
     k_done = n_steps
+    t_min = data.time + (np.arange(n_steps) + 0.5) * dt  # after step k the clock is past this
 
     t_wall = time.perf_counter()
     for k in range(n_steps):
-        if k:
-            _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app, ltapp, k)
-        if probe.enabled and k % every == 0:
-            if lay is not None:
-                _sensor_contacts(k, sdata, lay, thr, cop, ffn, measured)
-            else:
-                measured[k] = probe.measure(model, data, cop[k], ffn[k])
+        if slow_probe and k % every == 0:
+            C[k, 4] = probe.measure(model, data, C[k, 0:2], C[k, 2:4])
         for ctl, sl, qv, qdv, tav, qrg, qdrg, qddrg, ls, lc, rs in rt:
             if rs and change[k]:
                 _restart_s(ctl, qv, qdv, tav)
             tau[sl] = ctl.torque(qv, qdv, qrg[k], qdrg[k], qddrg[k], tav)
             ls[k] = ctl.s
             lc[k] = ctl.last_correction
-        code = _apply(
-            k,
-            q,
-            qd,
-            tau,
-            qr,
-            qdr,
-            ctrl,
-            qfrc,
-            dadr,
-            aid,
-            coul,
-            eps,
-            visc,
-            noise,
-            lq,
-            lqd,
-            ltau,
-            lcoul,
-            lvisc,
-            qpos,
-            log_qpos,
-            xpos,
-            xmat,
-            base,
-            min_z,
-            min_cos,
-            max_err,
-            max_vel,
-            fault,
+        code = _pre(
+            k, st, idx, par, qr, noise, L, log_qpos, qpos, xpos, xmat, ctrl, qfrc, crit_a, fault
         )
         if code:
             status, fault_joint, k_done = Status(code), int(fault[0]), k + 1
             break
-        t_before = data.time
         step(model, data, n_sub)
-        if data.time < t_before:  # mj_checkAcc reset the data
+        if data.time < t_min[k]:  # mj_checkAcc reset the data (time back to 0)
             status, fault_joint, k_done = Status.SOLVER_RESET, -1, k + 1
             break
-    else:
-        _gather(qpos, qvel, act_force, qadr, dadr, aid, gear, q, qd, tau_app, ltapp, n_steps)
+        _post(k + 1, qpos, qvel, act_force, sdata, idx, par, st, L, lay, C, thr, every)
     wall = time.perf_counter() - t_wall
+    lq, lqd, ltau, ltapp, lcoul, lvisc = L
 
     failure = None
     if status != Status.OK:
@@ -732,13 +700,13 @@ def simulate(
         coulomb=lcoul[:m],
         viscous=lvisc[:m],
         noise=noise[:m],
-        s=log["s"][:m],
-        correction=log["corr"][:m],
+        s=log_s[:m],
+        correction=log_corr[:m],
         qpos=log_qpos[:m],
-        cop_xy=cop[:m],
-        foot_force_n=ffn[:m],
+        cop_xy=C[:m, 0:2],
+        foot_force_n=C[:m, 2:4],
         support_planned=support[:m],
-        support_measured=measured[:m],
+        support_measured=C[:m, 4].astype(np.int8),
         status="complete" if failure is None else failure.kind,
         failure=failure,
         n_steps_planned=n_steps,
