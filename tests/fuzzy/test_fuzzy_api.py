@@ -53,6 +53,10 @@ def test_evaluator_rejects_bad_shapes_and_non_finite_inputs():
         ev(np.zeros((3, 2)), np.empty(6)[::2])
     with pytest.raises(ParameterError, match="C-contiguous float64"):
         ev([[0.0, 0.0]], np.empty(1))
+    with pytest.raises(ParameterError, match="got x float32"):
+        ev(np.zeros((3, 2), dtype=np.float32), np.empty(3))
+    with pytest.raises(ParameterError, match="C-contiguous float64"):
+        ev(np.asfortranarray(np.zeros((3, 2))), np.empty(3))
     x = np.zeros((3, 2))
     x[1, 0] = np.nan
     with pytest.raises(ParameterError, match="row 1"):

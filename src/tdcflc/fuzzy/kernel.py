@@ -77,7 +77,7 @@ def _mf(kind, p0, p1, p2, p3, x):
     return 1.0 / (1.0 + math.exp(-p0 * (x - p1)))
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, error_model="numpy")
 def _agg_at(t, seg, o_nsets, segval0, fd, work, w_alpha, w_cset, w_act, n_act, imp, agg):
     """Aggregated membership at parameter t in [0, 1] of a segment."""
     f = 0.0
@@ -513,7 +513,7 @@ def evaluate_into(x, out, fd, ia, work):
     n = x.shape[0]
     if x.shape[1] != n_in or out.size != n * n_out:
         return -1
-    of = out.reshape(out.size)
+    of = out  # 1-D, n * n_out (the evaluator passes a flat view for several outputs)
     n_mf = ia[H_N_MF]
     k_max = ia[H_K_MAX]
     w_deg = 0
@@ -581,3 +581,22 @@ def evaluate_into(x, out, fd, ia, work):
                 o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire, nf
             )
     return 0
+
+
+_F64_2D = numba.types.Array(numba.float64, 2, "C")
+_F64_1D = numba.types.Array(numba.float64, 1, "C")
+SIGNATURE = (
+    _F64_2D,  # x (n, n_in)
+    _F64_1D,  # out (n * n_out)
+    numba.types.Array(numba.float64, 1, "C", readonly=True),  # fd
+    numba.types.Array(numba.int64, 1, "C", readonly=True),  # ia
+    _F64_1D,  # work
+)
+
+
+def ensure_compiled() -> None:
+    """Compile (or load from the disk cache) the one signature the engine uses, then forbid
+    further compilation, so a wrong dtype or layout fails at once instead of compiling again."""
+    if not evaluate_into.signatures:
+        evaluate_into.compile(SIGNATURE)
+        evaluate_into.disable_compile()

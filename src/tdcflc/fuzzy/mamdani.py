@@ -169,8 +169,10 @@ class MamdaniFIS:
                 "inputs must be finite"
             )
         fd, ia, work_size = self._packed()
-        out = np.empty((arr.shape[0], self.n_outputs) if self.n_outputs > 1 else arr.shape[0])
+        out = np.empty(arr.shape[0] * self.n_outputs)  # the kernel writes a flat array
         K.evaluate_into(arr, out, fd, ia, np.zeros(work_size))
+        if self.n_outputs > 1:
+            out = out.reshape(arr.shape[0], self.n_outputs)
         if single:
             return float(out[0]) if self.n_outputs == 1 else out[0]
         return out
@@ -199,11 +201,21 @@ class MamdaniFIS:
 
         def ev(x: np.ndarray, out: np.ndarray) -> None:
             try:
+                if n_out > 1:  # one compiled signature: a flat C-contiguous out
+                    if not out.flags.c_contiguous:
+                        raise ValueError
+                    out = out.reshape(-1)
                 status = kern(x, out, fd, ia, work)
-            except (TypeError, ValueError, NotImplementedError, numba.core.errors.TypingError):
+            except (
+                AttributeError,
+                TypeError,
+                ValueError,
+                NotImplementedError,
+                numba.core.errors.TypingError,
+            ):
                 raise ParameterError(
-                    f"evaluator: x must be a float64 array of shape (n, {n_in}) and out a "
-                    f"C-contiguous float64 array of n*{n_out} elements; got x "
+                    f"evaluator: x must be a C-contiguous float64 array of shape (n, {n_in}) and "
+                    f"out a C-contiguous float64 array of n*{n_out} elements; got x "
                     f"{getattr(x, 'dtype', type(x).__name__)} {np.shape(x)}, out "
                     f"{getattr(out, 'dtype', type(out).__name__)} {np.shape(out)}"
                 ) from None
@@ -222,6 +234,7 @@ class MamdaniFIS:
 
     # ---------------------------------------------------------------- packing
     def _packed(self) -> tuple[np.ndarray, np.ndarray, int]:
+        K.ensure_compiled()
         if "packed" not in self._cache:
             self._cache["packed"] = _pack(self)
         return self._cache["packed"]
