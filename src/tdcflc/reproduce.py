@@ -145,6 +145,15 @@ def _monte_carlo(opts: ReproduceOptions, log: _Log) -> tuple[dict, dict]:
             continue
         log(f"{name}: {len(tasks)} runs in {time.perf_counter() - t0:.1f} s")
         summaries[name] = summarize(runs).get(name, {})
+        for setting, ctrls in summaries[name].items():
+            for c, e in ctrls.items():
+                if e.get("cop"):
+                    log(
+                        f"{name} / {setting} / {c}: CoP inside the support polygon of the loaded "
+                        f"feet on {100 * e['cop']['fraction_inside_min']:.1f} % of the checked "
+                        f"samples of the worst run (1 mm tolerance); worst signed distance "
+                        f"{1000 * e['cop']['min_margin_m']:.3f} mm (> 0 inside)"
+                    )
         info[name] = {"prepared": p, "seeds": seeds}
     return summaries, info
 

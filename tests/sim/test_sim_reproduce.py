@@ -31,6 +31,8 @@ def test_reproduce_quick_end_to_end_and_refuses_to_overwrite(tmp_path, capsys):
         assert (out / name).exists(), name
     wb = res["experiments"]["whole-body"]["settings"]["mbar-model"]["controllers"]
     assert wb["tdc-flc"]["n_fell"] == 0
+    assert wb["tdc-flc"]["cop"]["fraction_inside_min"] == 1.0  # CoP inside the support polygon
+    assert wb["tdc-flc"]["cop"]["min_margin_m"] > -1e-3
     # a second run into the same folder is refused, and the first one is left intact
     before = (out / "results.json").read_text()
     assert main(args) == 1
