@@ -189,7 +189,10 @@ def main() -> None:
     # accuracy on 2,000 random points against the 200,001-sample reference
     xa = rng.uniform(-1, 1, (2000, 2))
     ref = dense_reference(fis, xa)
-    err_ours = float(np.abs(fis.evaluate(xa) - ref).max())
+    diff = np.abs(fis.evaluate(xa) - ref)
+    err_ours = float(diff.max())
+    worst = xa[np.argsort(diff)[-3:]]  # the reference refined 10x at the 3 worst points
+    err_fine = float(np.abs(fis.evaluate(worst) - dense_reference(fis, worst, 2_000_001)).max())
     err_matlab = float(np.abs(fm.evaluate(xa) - ref).max())
     sim_a = ctrl.ControlSystemSimulation(system)
     sim_a.input["err"] = xa[:, 0]
@@ -224,8 +227,9 @@ def main() -> None:
             "",
             f"Accuracy against the same reference: scikit-fuzzy ControlSystemSimulation "
             f"{err_sk:.2e}; tdcflc MATLAB 101-sample mode {err_matlab:.2e} (MATLAB's own "
-            f"discretisation, reproduced on purpose). The reference's own trapezoidal error is "
-            f"about 1e-11.",
+            f"discretisation, reproduced on purpose). The {err_ours:.1e} of tdcflc is the "
+            f"reference's own O(h²) error: at the 3 worst points a 2,000,001-sample reference "
+            f"differs by {err_fine:.1e}.",
             "",
             f"numba kernel: first call in a fresh cache {cold:.1f} s (compile, then cached on "
             f"disk, `cache=True`); a new process with the cache warm: {warm:.2f} s "
