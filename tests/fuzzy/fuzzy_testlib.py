@@ -163,7 +163,17 @@ def matlab_trapmf(x, a, b, c, d):
 
 
 def matlab_mf(mf, x):
-    return matlab_trimf(x, *mf.params) if mf.kind == "trimf" else matlab_trapmf(x, *mf.params)
+    x = np.asarray(x, dtype=float)
+    p = mf.params
+    if mf.kind == "trimf":
+        return matlab_trimf(x, *p)
+    if mf.kind == "trapmf":
+        return matlab_trapmf(x, *p)
+    if mf.kind == "gaussmf":  # exp(-(x - c)^2 / (2 sigma^2))
+        return np.exp(-((x - p[1]) ** 2) / (2 * p[0] ** 2))
+    if mf.kind == "gbellmf":  # 1 / (1 + |(x - c) / a|^(2 b))
+        return 1 / (1 + np.abs((x - p[2]) / p[0]) ** (2 * p[1]))
+    return 1 / (1 + np.exp(-p[0] * (x - p[1])))  # sigmf
 
 
 def matlab_evalfis(fis: MamdaniFIS, x: np.ndarray, n_samples: int = 101) -> np.ndarray:

@@ -8,7 +8,17 @@ import numpy as np
 import pytest
 from fuzzy_testlib import matlab_evalfis, random_fis
 
-from tdcflc.fuzzy import paper_fis
+from tdcflc.fuzzy import (
+    InputVariable,
+    MamdaniFIS,
+    OutputVariable,
+    gaussmf,
+    gbellmf,
+    paper_fis,
+    sigmf,
+    trapmf,
+    trimf,
+)
 
 
 @pytest.mark.parametrize("rules", ["paper", "sign-consistent"])
@@ -39,3 +49,39 @@ def test_matlab_mode_differs_from_exact_by_the_known_discretisation():
     x = np.random.default_rng(0).uniform(-1, 1, (2000, 2))
     gap = np.abs(replace(fis, sampling="matlab").evaluate(x) - fis.evaluate(x)).max()
     assert 1e-3 < gap < 1.5e-2
+
+
+def test_smooth_membership_functions_in_matlab_mode():
+    """gaussmf / gbellmf / sigmf inputs (exact in the kernel) and outputs (exact at the samples)."""
+    x1 = InputVariable(
+        name="a",
+        range=(0, 10),
+        sets={"lo": gaussmf(1.5, 0), "mid": gbellmf(2, 3, 5), "hi": sigmf(2, 7)},
+    )
+    x2 = InputVariable(
+        name="b", range=(-1, 1), sets={"n": trapmf(-1, -1, -0.5, 0.2), "p": trimf(-0.2, 1, 1)}
+    )
+    y = OutputVariable(
+        name="y",
+        range=(0, 30),
+        sets={
+            "c": gaussmf(4, 5),
+            "m": gbellmf(5, 2, 15),
+            "g": sigmf(1.5, 24),
+            "t": trimf(20, 25, 30),
+        },
+    )
+    fis = MamdaniFIS(
+        inputs=(x1, x2),
+        outputs=(y,),
+        rules=(
+            "if a is lo or b is n then y is c",
+            "if a is mid then y is m",
+            "if a is hi and b is p then y is g",
+            "if a is not lo and b is p then y is t with 0.6",
+        ),
+        sampling="matlab",
+    )
+    rng = np.random.default_rng(9)
+    x = np.column_stack([rng.uniform(-1, 11, 300), rng.uniform(-1.2, 1.2, 300)])
+    np.testing.assert_allclose(fis.evaluate(x), matlab_evalfis(fis, x), rtol=0, atol=1e-12)

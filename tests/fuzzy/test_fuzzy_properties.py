@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from fuzzy_testlib import random_fis
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -62,3 +63,20 @@ def test_printed_rule_base_breaks_the_sign_condition_in_pm_only():
     assert e_bad.min() >= 0.25 and e_bad.max() <= 0.625
     assert (u[bad] - 0.5).max() > 0.41
     assert bad[:, np.abs(e - 0.5) < 1e-9].all()  # at err = 0.5 it fails for every derr
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.sampled_from(["centroid", "bisector", "mom", "som", "lom"]),
+    st.sampled_from(["max", "sum", "probor"]),
+    st.sampled_from(["exact", "matlab"]),
+)
+def test_random_fis_outputs_inside_range_and_batch_equals_pointwise(seed, defuzz, agg, sampling):
+    rng = np.random.default_rng(seed)
+    fis = random_fis(rng, defuzzification=defuzz, aggregation=agg, sampling=sampling)
+    x = np.column_stack([rng.uniform(v.range[0] - 0.5, v.range[1] + 0.5, 12) for v in fis.inputs])
+    y = fis.evaluate(x)
+    lo, hi = fis.outputs[0].range
+    assert np.all(np.isfinite(y)) and np.all((y >= lo - 1e-12) & (y <= hi + 1e-12))
+    np.testing.assert_array_equal(y, [fis.evaluate(p) for p in x])
