@@ -185,3 +185,13 @@ def test_cli_eval_export_and_plot(tmp_path, capsys):
     pngs = sorted(p.name for p in (tmp_path / "fig").glob("*.png"))
     assert pngs == ["ahn_flc_paper_membership.png", "ahn_flc_paper_surface.png"]
     assert all((tmp_path / "fig" / n).read_bytes()[:4] == b"\x89PNG" for n in pngs)
+
+
+def test_fis_pickles_for_worker_processes():
+    import pickle
+
+    fis = paper_fis("sign-consistent")
+    back = pickle.loads(pickle.dumps(fis))
+    assert back == fis and hash(back) == hash(fis)
+    x = np.random.default_rng(2).uniform(-1, 1, (10, 2))
+    np.testing.assert_array_equal(back.evaluate(x), fis.evaluate(x))

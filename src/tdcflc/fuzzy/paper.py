@@ -9,6 +9,7 @@ with MED centred at its middle, 0.5; VL and VH are triangles that extend past th
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Literal
 
 from tdcflc.errors import check_choice
@@ -43,6 +44,7 @@ OUTPUT_RANGE = (0.0, 1.0)
 """Range of the output ``u``; MED is centred at its middle (0.5)."""
 
 
+@lru_cache(maxsize=4)
 def paper_fis(rules: PaperRules = "paper") -> MamdaniFIS:
     """The paper's FIS: inputs ``err`` (7 sets) and ``derr`` (3 sets) on [-1, 1], output ``u``
     (5 sets VL LOW MED HIGH VH) on [0, 1]; AND = min, min implication, max aggregation, centroid.
@@ -50,6 +52,8 @@ def paper_fis(rules: PaperRules = "paper") -> MamdaniFIS:
     Args:
         rules: ``"paper"`` (R1-R20 as printed + R21 PB,P -> VL) or ``"sign-consistent"``
             (PM -> LOW, VL, VL, mirroring NM).
+
+    The FIS is immutable, so the same object is returned for the same ``rules``.
     """
     check_choice("rules", rules, ("paper", "sign-consistent"))
     err = InputVariable(
