@@ -183,7 +183,7 @@ def test_cli_eval_export_and_plot(tmp_path, capsys):
     assert (tmp_path / "s.fis").read_text().count("\n6 2, 1 (1) : 1") == 1  # PM,ZE -> VL
     assert main(["fis", "plot", "paper", "--out", str(tmp_path / "fig")]) == 0
     pngs = sorted(p.name for p in (tmp_path / "fig").glob("*.png"))
-    assert pngs == ["ahn_flc_paper_membership.png", "ahn_flc_paper_surface.png"]
+    assert pngs == [f"ahn_flc_paper_{k}.png" for k in ("membership", "sign", "surface")]
     assert all((tmp_path / "fig" / n).read_bytes()[:4] == b"\x89PNG" for n in pngs)
 
 

@@ -95,13 +95,46 @@ def surface_figure(
     return fig
 
 
+def sign_condition_figure(
+    fis: MamdaniFIS, *, derr_values: tuple[float, ...] = (-1.0, -0.25, 0.0, 0.5), n: int = 2001
+) -> Figure:
+    """u(err, derr) - y0 along err for a few derr (y0 = u(0, 0), the "no correction" output),
+    with the region shaded where the compensator's sign condition s * fuzzy(s) >= 0 fails
+    (fuzzy = -(u - y0): it fails where err * (u - y0) > 0). For two-input FIS like the paper's."""
+    if fis.n_inputs != 2:
+        raise ParameterError(
+            f"the sign-condition figure needs 2 inputs; {fis.name!r} has {fis.n_inputs}"
+        )
+    e = np.linspace(*fis.inputs[0].range, n)
+    y0 = float(np.atleast_1d(fis.evaluate([0.0, 0.0]))[0])
+    fig = Figure(figsize=(6.4, 3.6), layout="constrained")
+    ax = fig.add_subplot()
+    for d in derr_values:
+        u = np.asarray(fis.evaluate(np.column_stack([e, np.full(n, d)])))
+        u = u if u.ndim == 1 else u[:, 0]
+        (line,) = ax.plot(e, u - y0, lw=1.4, label=f"{fis.inputs[1].name} = {d:g}")
+        bad = e * (u - y0) > 1e-12
+        ax.fill_between(e, 0, u - y0, where=bad, color=line.get_color(), alpha=0.25, lw=0)
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.axvline(0.0, color="k", lw=0.6)
+    ax.set_xlabel(fis.inputs[0].name)
+    ax.set_ylabel(f"{fis.outputs[0].name} - {y0:g}")
+    ax.set_title(f"{fis.name}: shaded = wrong sign (s * fuzzy(s) < 0)", fontsize=9, loc="left")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
 def write_fis_figures(
     fis: MamdaniFIS, out_dir: str | Path, *, prefix: str | None = None, dpi: int = 150
 ) -> list[Path]:
-    """Write ``<prefix>_membership.png`` and (for >= 2 inputs) ``<prefix>_surface.png``."""
+    """Write ``<prefix>_membership.png``, and for >= 2 inputs ``<prefix>_surface.png``; for
+    exactly 2 inputs also ``<prefix>_sign.png`` (:func:`sign_condition_figure`)."""
     out_dir = Path(out_dir)
     prefix = prefix or fis.name
     paths = [_save(membership_figure(fis), out_dir / f"{prefix}_membership.png", dpi)]
     if fis.n_inputs >= 2:
         paths.append(_save(surface_figure(fis), out_dir / f"{prefix}_surface.png", dpi))
+    if fis.n_inputs == 2:
+        paths.append(_save(sign_condition_figure(fis), out_dir / f"{prefix}_sign.png", dpi))
     return paths
