@@ -195,3 +195,12 @@ def test_fis_pickles_for_worker_processes():
     assert back == fis and hash(back) == hash(fis)
     x = np.random.default_rng(2).uniform(-1, 1, (10, 2))
     np.testing.assert_array_equal(back.evaluate(x), fis.evaluate(x))
+
+
+def test_package_docstring_example_runs():
+    import doctest
+
+    import tdcflc.fuzzy
+
+    result = doctest.testmod(tdcflc.fuzzy, verbose=False)
+    assert result.attempted >= 2 and result.failed == 0

@@ -171,3 +171,8 @@ def test_read_fis_can_select_matlab_sampling(tmp_path):
     path = write_fis(paper_fis(), tmp_path / "p.fis")
     fis = read_fis(path, sampling="matlab")
     assert fis == replace(paper_fis(), sampling="matlab")
+
+
+def test_double_quoted_strings_are_accepted():
+    fis = parse_fis(TIPPER.replace("'", '"'))
+    assert fis == parse_fis(TIPPER)

@@ -26,7 +26,8 @@ Layout (MATLAB FIS structure, text form)::
     1 1, 4 (1) : 1
 
 Numbers are written with Python's shortest round-trip representation, so ``read_fis(write_fis(f))``
-keeps every number. What a ``.fis`` file cannot hold is not written: the engine's ``sampling``,
+keeps every number. Strings may use single (MATLAB's default) or double quotes. What a ``.fis``
+file cannot hold is not written: the engine's ``sampling``,
 ``clip_inputs`` and the outputs' no-rule ``default`` (MATLAB: range midpoint) are arguments of
 :func:`read_fis`. Lines starting with ``%`` or ``#`` are comments.
 """
@@ -51,9 +52,10 @@ from tdcflc.fuzzy.membership import make_mf
 from tdcflc.fuzzy.rules import parse_row
 from tdcflc.fuzzy.variables import InputVariable, OutputVariable
 
+_QUOTED = re.compile(r"'([^']*)'" + r'|"([^"]*)"')
 _SECTION = re.compile(r"\[(System|Input\d+|Output\d+|Rules)\]\s*")
 _KEYVAL = re.compile(r"([A-Za-z]\w*)\s*=\s*(.*?)\s*")
-_MFLINE = re.compile(r"'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[([^\]]*)\]\s*")
+_MFLINE = re.compile(r"""['"]([^'"]*)['"]\s*:\s*['"]([^'"]*)['"]\s*,\s*\[([^\]]*)\]\s*""")
 _METHODS = {
     "AndMethod": ("and_method", AND_METHODS),
     "OrMethod": ("or_method", OR_METHODS),
@@ -183,12 +185,12 @@ def parse_fis(
             raise fail(section["_line"], f"[{sec_name}] has no {key}= line")
         lineno, value = section["_keys"][key]
         if kind == "str":
-            m = re.fullmatch(r"'([^']*)'", value)
+            m = _QUOTED.fullmatch(value)
             if not m:
                 raise fail(
                     lineno, f"{key} must be a quoted string like '{key.lower()}', got {value}"
                 )
-            return lineno, m.group(1)
+            return lineno, m.group(1) if m.group(1) is not None else m.group(2)
         if kind == "int":
             try:
                 v = float(value)
