@@ -39,11 +39,45 @@ def bare_loop(model, qpos0, qvel0, tau, qfrc, dofs) -> float:
     return time.perf_counter() - t0
 
 
+def _time_reproduce() -> str:
+    """Wall time of the default ``tdcflc reproduce`` (20 seeds, 2 workers, rendering on)."""
+    import json
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "run"
+        t0 = time.perf_counter()
+        subprocess.run(
+            [sys.executable, "-m", "tdcflc.cli", "reproduce", "--out", str(out), "--no-progress"],
+            check=True,
+            capture_output=True,
+        )
+        wall = time.perf_counter() - t0
+        res = json.loads((out / "results.json").read_text())
+        runs = sum(
+            c["n_runs"]
+            for e in res["experiments"].values()
+            for st in e["settings"].values()
+            for c in st["controllers"].values()
+        )
+    verdict = "met" if wall < 300 else "NOT met"
+    return (
+        f"Default `tdcflc reproduce` (20 seeds, {runs} simulations, 2 workers, figures, "
+        f"filmstrip and video): **{wall:.0f} s** wall (target < 300 s: {verdict})."
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--duration", type=float, default=3.0, help="simulated seconds per run")
     ap.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
+    ap.add_argument(
+        "--reproduce", action="store_true", help="also time the default `tdcflc reproduce` (~3 min)"
+    )
     args = ap.parse_args()
 
     prep = ex.prepare("whole-body", False)
@@ -92,6 +126,8 @@ def main() -> None:
         "The machine (2 cores) is shared with other work while this runs; the ratio is the "
         "robust number, the real-time factor moves with the load.",
     ]
+    if args.reproduce:
+        body += ["", _time_reproduce()]
     text = "\n".join(body)
     print(text)
     if not args.no_write:

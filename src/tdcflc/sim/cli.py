@@ -90,11 +90,7 @@ def _run(args) -> int:
         "setting": args.setting,
         "controller": args.controller,
         "seed": args.seed,
-        "status": res.status,
-        "failure": res.failure.to_json() if res.failure else None,
-        "simulated_s": res.n_done * res.dt_s,
-        "real_time_factor": res.real_time_factor,
-        "joints": res.metrics(preset.test_joints),
+        **res.to_json(preset.test_joints),
     }
     if args.save:
         np.savez_compressed(

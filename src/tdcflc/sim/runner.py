@@ -243,6 +243,18 @@ class SimResult:
                 f"joint {joint!r} was not under control; valid: {', '.join(self.joint_names)}"
             ) from None
 
+    def to_json(self, joints: Sequence[str] | None = None) -> dict:
+        """Status, failure, simulated time, real-time factor, per-joint metrics and the config
+        (JSON-able; the logs themselves are not included)."""
+        return {
+            "status": self.status,
+            "failure": self.failure.to_json() if self.failure else None,
+            "simulated_s": self.n_done * self.dt_s,
+            "real_time_factor": self.real_time_factor,
+            "joints": self.metrics(joints),
+            "config": dict(self.config),
+        }
+
     def metrics(self, joints: Sequence[str] | None = None) -> dict[str, dict[str, float]]:
         """Per-joint metrics (:func:`tdcflc.sim.metrics.joint_metrics`) over the logged ticks."""
         from tdcflc.sim.metrics import joint_metrics
