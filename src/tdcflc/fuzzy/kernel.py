@@ -1,8 +1,9 @@
 """The compiled Mamdani kernel (numba, ``cache=True``).
 
 Everything a FIS needs at run time is packed at build time into one float64 array ``fd`` and
-one int64 array ``ia`` (layout: :mod:`tdcflc.fuzzy.mamdani`, ``_pack``); scratch space is one
-preallocated float64 array ``work``. A call therefore passes five arrays and allocates nothing.
+one int64 array ``ia`` (layout: :mod:`tdcflc.fuzzy.mamdani`, ``_pack``); the scratch space is
+the tail of ``fd`` (each evaluator owns its copy). A call therefore passes four arrays and
+allocates nothing.
 
 Exact centroid (paper §2.2, "center of area"): the output range is cut at every breakpoint of
 every output set, so each set is linear on each segment. On a segment the implied sets
@@ -32,6 +33,7 @@ H_N_MF = 34
 H_SEGACT_START, H_SEGACT = 35, 36  # per output: per segment, the sets non-zero there
 H_PIV_START, H_PIV_RULES, H_DENSE, H_N_DENSE = 37, 38, 39, 40  # sparse rule firing
 H_HAS_NOT = 41  # 1 if some clause is negated
+H_W_BASE = 42  # start of the scratch region at the end of fd
 HEADER_SIZE = 44
 
 # operator codes
@@ -501,7 +503,7 @@ def _fire(r, ia, fd, work, w_deg, ant, conn, wgt, n_in):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def evaluate_into(x, out, fd, ia, work):
+def evaluate_into(x, out, fd, ia):
     """Evaluate the FIS packed in (fd, ia) at the rows of ``x`` into ``out``.
 
     Returns 0 on success, -1 if the shapes do not match, or 1 + the index of the first row that
@@ -516,7 +518,8 @@ def evaluate_into(x, out, fd, ia, work):
     of = out  # 1-D, n * n_out (the evaluator passes a flat view for several outputs)
     n_mf = ia[H_N_MF]
     k_max = ia[H_K_MAX]
-    w_deg = 0
+    work = fd  # the scratch space is the tail of fd, from ia[H_W_BASE] (one array fewer)
+    w_deg = ia[H_W_BASE]
     w_fire = w_deg + 2 * n_mf + 2
     w_alpha = w_fire + 2 * n_rules
     w_cset = w_alpha + k_max
@@ -588,9 +591,8 @@ _F64_1D = numba.types.Array(numba.float64, 1, "C")
 SIGNATURE = (
     _F64_2D,  # x (n, n_in)
     _F64_1D,  # out (n * n_out)
-    numba.types.Array(numba.float64, 1, "C", readonly=True),  # fd
+    _F64_1D,  # fd: constants, then the scratch region
     numba.types.Array(numba.int64, 1, "C", readonly=True),  # ia
-    _F64_1D,  # work
 )
 
 

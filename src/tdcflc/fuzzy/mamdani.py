@@ -170,7 +170,7 @@ class MamdaniFIS:
             )
         fd, ia, work_size = self._packed()
         out = np.empty(arr.shape[0] * self.n_outputs)  # the kernel writes a flat array
-        K.evaluate_into(arr, out, fd, ia, np.zeros(work_size))
+        K.evaluate_into(arr, out, _with_scratch(fd, work_size), ia)
         if self.n_outputs > 1:
             out = out.reshape(arr.shape[0], self.n_outputs)
         if single:
@@ -194,7 +194,7 @@ class MamdaniFIS:
             before any is evaluated; ``out`` is then untouched).
         """
         fd, ia, work_size = self._packed()
-        work = np.zeros(work_size)
+        buf = _with_scratch(fd, work_size)  # this evaluator's own constants + scratch
         kern = K.evaluate_into
         names = [v.name for v in self.inputs]
         n_in, n_out = self.n_inputs, self.n_outputs
@@ -205,7 +205,7 @@ class MamdaniFIS:
                     if not out.flags.c_contiguous:
                         raise ValueError
                     out = out.reshape(-1)
-                status = kern(x, out, fd, ia, work)
+                status = kern(x, out, buf, ia)
             except (
                 AttributeError,
                 TypeError,
@@ -238,6 +238,11 @@ class MamdaniFIS:
         if "packed" not in self._cache:
             self._cache["packed"] = _pack(self)
         return self._cache["packed"]
+
+
+def _with_scratch(fd: np.ndarray, work_size: int) -> np.ndarray:
+    """A writable copy of the packed constants followed by ``work_size`` zeros of scratch."""
+    return np.concatenate([fd, np.zeros(work_size)])
 
 
 def _piece_values(vx: np.ndarray, vy: np.ndarray, u0: float, u1: float) -> tuple[float, float]:
@@ -410,6 +415,7 @@ def _pack(fis: MamdaniFIS) -> tuple[np.ndarray, np.ndarray, int]:
     work_size = 2 * header[K.H_N_MF] + 2 + 2 * n_rules + 3 * k_max + max_cand + 4 * max_pieces + ns
 
     fd = np.ascontiguousarray(np.concatenate(fparts))
+    header[K.H_W_BASE] = fd.size  # the evaluator appends the scratch region to its copy of fd
     ia = np.ascontiguousarray(np.concatenate([header, *iparts]))
     fd.setflags(write=False)
     ia.setflags(write=False)
