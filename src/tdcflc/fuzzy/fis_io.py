@@ -39,16 +39,16 @@ from dataclasses import replace
 from pathlib import Path
 
 from tdcflc.errors import FileFormatError, TdcflcError
-from tdcflc.fuzzy.mamdani import (
+from tdcflc.fuzzy.mamdani import MamdaniFIS
+from tdcflc.fuzzy.membership import make_mf
+from tdcflc.fuzzy.operators import (
     AGG_METHODS,
     AND_METHODS,
     DEFUZZ_METHODS,
     IMP_METHODS,
     OR_METHODS,
-    MamdaniFIS,
     Sampling,
 )
-from tdcflc.fuzzy.membership import make_mf
 from tdcflc.fuzzy.rules import parse_row
 from tdcflc.fuzzy.variables import InputVariable, OutputVariable
 

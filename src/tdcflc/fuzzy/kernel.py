@@ -1,9 +1,13 @@
 """The compiled Mamdani kernel (numba, ``cache=True``).
 
 Everything a FIS needs at run time is packed at build time into one float64 array ``fd`` and
-one int64 array ``ia`` (layout: :mod:`tdcflc.fuzzy.mamdani`, ``_pack``); the scratch space is
-the tail of ``fd`` (each evaluator owns its copy). A call therefore passes four arrays and
+one int64 array ``ia`` (layout: :func:`tdcflc.fuzzy.packing.pack`); the scratch space is the
+tail of ``fd`` (each evaluator owns its copy). A call therefore passes four arrays and
 allocates nothing.
+
+All compiled code lives in this one file on purpose: numba's disk cache is invalidated by the
+modification time of the file that holds the cached function only, so code (or constants)
+inlined from another module could be served stale from the cache.
 
 Exact centroid (paper §2.2, "center of area"): the output range is cut at every breakpoint of
 every output set, so each set is linear on each segment. On a segment the implied sets

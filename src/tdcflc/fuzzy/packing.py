@@ -1,0 +1,208 @@
+"""Packing a :class:`~tdcflc.fuzzy.mamdani.MamdaniFIS` into the arrays the kernel reads.
+
+Done once per FIS (cached on it): everything the 1 kHz path needs (membership parameters, rule
+slots, sparse-firing lists, output segments with the end values of every set, MATLAB samples,
+Gauss-Legendre nodes) goes into one float64 array ``fd`` and one int64 array ``ia`` whose header
+(``kernel.H_*``) holds the offsets.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from tdcflc.fuzzy import kernel as K
+from tdcflc.fuzzy.membership import KIND_CODES
+from tdcflc.fuzzy.operators import (
+    AGG_METHODS,
+    AND_METHODS,
+    DEFUZZ_METHODS,
+    IMP_METHODS,
+    OR_METHODS,
+)
+
+if TYPE_CHECKING:
+    from tdcflc.fuzzy.mamdani import MamdaniFIS
+
+
+def with_scratch(fd: np.ndarray, work_size: int) -> np.ndarray:
+    """A writable copy of the packed constants followed by ``work_size`` zeros of scratch."""
+    return np.concatenate([fd, np.zeros(work_size)])
+
+
+def _piece_values(vx: np.ndarray, vy: np.ndarray, u0: float, u1: float) -> tuple[float, float]:
+    """Values at u0 and u1 of the linear piece of (vx, vy) that covers (u0, u1)."""
+    mid = 0.5 * (u0 + u1)
+    j = int(np.searchsorted(vx, mid, side="right")) - 1
+    if j < 0:
+        return float(vy[0]), float(vy[0])
+    if j >= len(vx) - 1:
+        return float(vy[-1]), float(vy[-1])
+    x0, x1, y0, y1 = vx[j], vx[j + 1], vy[j], vy[j + 1]
+    slope = (y1 - y0) / (x1 - x0)
+    return float(y0 + slope * (u0 - x0)), float(y0 + slope * (u1 - x0))
+
+
+def pack(fis: MamdaniFIS) -> tuple[np.ndarray, np.ndarray, int]:
+    """Pack the FIS into (fd float64, ia int64, work size) for :func:`kernel.evaluate_into`."""
+    fparts: list[np.ndarray] = []
+    iparts: list[np.ndarray] = []
+    header = np.zeros(K.HEADER_SIZE, dtype=np.int64)
+    f_len = [0]
+    i_len = [K.HEADER_SIZE]
+
+    def fput(slot: int, arr) -> None:
+        a = np.asarray(arr, dtype=np.float64).ravel()
+        header[slot] = f_len[0]
+        fparts.append(a)
+        f_len[0] += a.size
+
+    def iput(slot: int, arr) -> None:
+        a = np.asarray(arr, dtype=np.int64).ravel()
+        header[slot] = i_len[0]
+        iparts.append(a)
+        i_len[0] += a.size
+
+    n_in, n_out, n_rules = fis.n_inputs, fis.n_outputs, len(fis.rules)
+    header[K.H_N_IN], header[K.H_N_OUT], header[K.H_N_RULES] = n_in, n_out, n_rules
+    header[K.H_AND] = AND_METHODS.index(fis.and_method)
+    header[K.H_OR] = OR_METHODS.index(fis.or_method)
+    header[K.H_IMP] = IMP_METHODS.index(fis.implication)
+    header[K.H_AGG] = AGG_METHODS.index(fis.aggregation)
+    header[K.H_DEFUZZ] = DEFUZZ_METHODS.index(fis.defuzzification)
+    header[K.H_SAMPLED] = int(fis.sampling == "matlab")
+    ns = fis.num_sample_points
+    header[K.H_N_SAMPLES] = ns
+    header[K.H_CLIP] = int(fis.clip_inputs)
+
+    # inputs and their membership functions
+    mf_start, kinds, pars = [0], [], []
+    for var in fis.inputs:
+        for _, mf in var.sets:
+            kinds.append(KIND_CODES[mf.kind])
+            pars.append([*mf.params, *([0.0] * (4 - len(mf.params)))])
+        mf_start.append(len(kinds))
+    header[K.H_N_MF] = len(kinds)
+    iput(K.H_MF_START, mf_start)
+    iput(K.H_MF_KIND, kinds)
+    fput(K.H_F_MF_PAR, pars)
+    fput(K.H_F_IN_RANGE, [v.range for v in fis.inputs])
+
+    # rules
+    # each clause -> a slot of the kernel's degree array: 2m "is", 2m+1 "is not",
+    # 2 n_mf the constant 1 (unused input, and-rule), 2 n_mf + 1 the constant 0 (or-rule)
+    n_mf = len(kinds)
+    slots, ops = [], []
+    for r in fis.rules:
+        for j, a in enumerate(r.antecedent):
+            if a > 0:
+                slots.append(2 * (mf_start[j] + a - 1))
+            elif a < 0:
+                slots.append(2 * (mf_start[j] - a - 1) + 1)
+            else:
+                slots.append(2 * n_mf + (0 if r.connective == "and" else 1))
+        if r.connective == "and":
+            ops.append(0 if fis.and_method == "min" else 1)
+        else:
+            ops.append(2 if fis.or_method == "max" else 3)
+    iput(K.H_ANT, slots)
+    iput(K.H_CONN, ops)
+    # sparse firing: an and-rule with a plain (not negated) clause on MF m fires only if mu_m > 0;
+    # list it under that MF (its "pivot"); every other rule is evaluated always ("dense")
+    pivots: list[list[int]] = [[] for _ in range(n_mf)]
+    dense = []
+    for k, r in enumerate(fis.rules):
+        plain = [j for j, a in enumerate(r.antecedent) if a > 0]
+        if r.connective == "and" and plain:
+            j = plain[0]
+            pivots[mf_start[j] + r.antecedent[j] - 1].append(k)
+        else:
+            dense.append(k)
+    iput(K.H_PIV_START, np.cumsum([0] + [len(p) for p in pivots]))
+    iput(K.H_PIV_RULES, [k for p in pivots for k in p] or [0])
+    iput(K.H_DENSE, dense or [0])
+    header[K.H_N_DENSE] = len(dense)
+    header[K.H_HAS_NOT] = int(any(a < 0 for r in fis.rules for a in r.antecedent))
+    iput(K.H_CONS, [r.consequent for r in fis.rules])
+    fput(K.H_F_WEIGHT, [r.weight for r in fis.rules])
+
+    # outputs: knots, per-segment end values of every set, and MATLAB samples
+    n_sets = [len(v.sets) for v in fis.outputs]
+    iput(K.H_OUT_NSETS, n_sets)
+    fput(K.H_F_OUT_RANGE, [v.range for v in fis.outputs])
+    fput(K.H_F_DEFAULT, [v.default_value for v in fis.outputs])
+    knots_all, segvals, samples = [], [], []
+    knot_start, segval_start, samp_start = [0], [], []
+    segact_sets: list[int] = []
+    segact_ptrs: list[list[int]] = []
+    n_seg_max = 0
+    for var in fis.outputs:
+        lo, hi = var.range
+        verts = [mf.vertices(lo, hi, tolerance=fis.output_tolerance) for _, mf in var.sets]
+        xs = np.concatenate([[lo, hi], *[vx for vx, _ in verts]])
+        knots = np.unique(xs[(xs >= lo) & (xs <= hi)])
+        knots_all.append(knots)
+        knot_start.append(knot_start[-1] + knots.size)
+        vals = np.zeros((knots.size - 1, len(var.sets), 2))
+        for s in range(knots.size - 1):
+            for k, (vx, vy) in enumerate(verts):
+                vals[s, k] = _piece_values(vx, vy, knots[s], knots[s + 1])
+        vals = np.clip(vals, 0.0, 1.0)
+        seg_ptr = [len(segact_sets)]
+        for sv in vals:
+            segact_sets.extend(int(k) for k in np.flatnonzero((sv[:, 0] > 0) | (sv[:, 1] > 0)))
+            seg_ptr.append(len(segact_sets))
+        segact_ptrs.append(seg_ptr)
+        segval_start.append(sum(v.size for v in segvals))
+        segvals.append(vals.ravel())
+        n_seg_max = max(n_seg_max, knots.size - 1)
+        y = np.linspace(lo, hi, ns)
+        mu = np.stack([mf(y) for _, mf in var.sets], axis=1)  # (ns, n_sets)
+        samp_start.append(sum(v.size for v in samples))
+        samples.append(np.concatenate([y, mu.ravel()]))
+    iput(K.H_SEGACT, segact_sets)
+    # per output, its (n_seg + 1) offsets into the sets list, then a pointer to each of them
+    ptr_pos = []
+    for seg_ptr in segact_ptrs:
+        ptr_pos.append(i_len[0])
+        iparts.append(np.asarray(seg_ptr, dtype=np.int64))
+        i_len[0] += len(seg_ptr)
+    iput(K.H_SEGACT_START, ptr_pos)
+    iput(K.H_KNOT_START, knot_start)
+    iput(K.H_SEGVAL_START, segval_start)
+    iput(K.H_SAMP_START, samp_start)
+    fput(K.H_F_KNOTS, np.concatenate(knots_all))
+    fput(K.H_F_SEGVAL, np.concatenate(segvals))
+    fput(K.H_F_SAMP, np.concatenate(samples))
+
+    # Gauss-Legendre nodes on [0, 1], exact for the probor polynomial (degree <= rules + 1)
+    n_gl = min(64, (n_rules + 3) // 2 + 1)
+    gx, gw = np.polynomial.legendre.leggauss(n_gl)
+    header[K.H_N_GL] = n_gl
+    fput(K.H_F_GL_X, 0.5 * (gx + 1.0))
+    fput(K.H_F_GL_W, 0.5 * gw)
+
+    # scratch sizes
+    n_sets_max = max(n_sets)
+    kc = n_sets_max if fis.aggregation == "max" else n_rules
+    max_cand = 2 + kc
+    if fis.aggregation == "max":
+        max_cand += (3 if fis.implication == "min" else 1) * kc * (kc - 1) // 2
+    k_max = max(n_rules, n_sets_max)
+    if fis.defuzzification == "centroid":
+        max_pieces = 0
+    else:
+        sub = K.PROBOR_SUBDIV if fis.aggregation == "probor" else 1
+        max_pieces = n_seg_max * (max_cand - 1) * sub + n_seg_max
+    header[K.H_K_MAX] = k_max
+    header[K.H_MAX_CAND] = max_cand
+    header[K.H_MAX_PIECES] = max_pieces
+    work_size = 2 * header[K.H_N_MF] + 2 + 2 * n_rules + 3 * k_max + max_cand + 4 * max_pieces + ns
+
+    fd = np.ascontiguousarray(np.concatenate(fparts))
+    header[K.H_W_BASE] = fd.size  # the evaluator appends the scratch region to its copy of fd
+    ia = np.ascontiguousarray(np.concatenate([header, *iparts]))
+    fd.setflags(write=False)
+    ia.setflags(write=False)
+    return fd, ia, int(work_size)
