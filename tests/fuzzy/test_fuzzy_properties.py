@@ -15,7 +15,7 @@ SIGN = paper_fis("sign-consistent")
 finite = st.floats(-3.0, 3.0, allow_nan=False, allow_infinity=False)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(arrays(np.float64, st.tuples(st.integers(1, 40), st.just(2)), elements=finite))
 def test_outputs_inside_output_range_and_batch_equals_pointwise(x):
     for fis in (PAPER, SIGN):
@@ -33,7 +33,7 @@ def test_outputs_inside_output_range_and_batch_equals_pointwise(x):
         np.testing.assert_array_equal(out, y)
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=80, deadline=None, derandomize=True)
 @given(st.floats(-1.0, 1.0))
 def test_sign_consistent_fis_is_odd_symmetric_about_med_on_the_err_axis(e):
     """u(-e, 0) = 1 - u(e, 0): MED = 0.5 is the zero of the correction."""
@@ -41,7 +41,7 @@ def test_sign_consistent_fis_is_odd_symmetric_about_med_on_the_err_axis(e):
     assert abs((y[0] - 0.5) + (y[1] - 0.5)) < 1e-12
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=80, deadline=None, derandomize=True)
 @given(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0))
 def test_sign_consistent_fis_satisfies_the_sign_condition(e, d):
     """fuzzy(s) = -(u - MED): s * fuzzy(s) >= 0 everywhere for the sign-consistent rule base."""
@@ -65,7 +65,7 @@ def test_printed_rule_base_breaks_the_sign_condition_in_pm_only():
     assert bad[:, np.abs(e - 0.5) < 1e-9].all()  # at err = 0.5 it fails for every derr
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40, deadline=None, derandomize=True)
 @given(
     st.integers(0, 2**32 - 1),
     st.sampled_from(["centroid", "bisector", "mom", "som", "lom"]),
