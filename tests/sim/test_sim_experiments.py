@@ -72,12 +72,14 @@ def test_paper_ankle_model_has_the_paper_joint_properties():
 
 def test_one_step_response_matches_the_inverse_mass_matrix_when_airborne():
     """Without contacts (and joint friction, off in whole-body), A_d is the joint block of M^-1."""
+    from tdcflc.robot.inertia import one_step_response
+
     p = ex.prepare("whole-body", True)
     model = p.model_by_limit[2.5]
     qpos = p.initial_qpos.copy()
     qpos[2] += 0.5  # lift clear of the floor
     joints = ("l_ankle_pitch", "l_knee_pitch")
-    A = ex.one_step_response(model, qpos, np.zeros(model.nv), joints)
+    A = one_step_response(model, qpos, np.zeros(model.nv), joints)
     d = mujoco.MjData(model)
     d.qpos[:] = qpos
     mujoco.mj_forward(model, d)
@@ -87,6 +89,27 @@ def test_one_step_response_matches_the_inverse_mass_matrix_when_airborne():
     # implicitfast adds the joint damping implicitly: (M + dt D)^-1
     Md = M + model.opt.timestep * np.diag(model.dof_damping)
     np.testing.assert_allclose(A, np.linalg.inv(Md)[np.ix_(dofs, dofs)], rtol=2e-3)
+
+
+def test_model_mbar_is_derived_with_every_joint_friction_loss_off():
+    """SPEC §1: the derivation ignores friction loss (the servo joints of paper-ankle keep theirs
+    in the runs); the same model with friction loss zeroed by hand gives the same M-bar, and with
+    friction loss on (the earlier derivation) it differs, so the check can fail."""
+    p = ex.prepare("paper-ankle", True)
+    model = p.model_by_limit[2.5]
+    assert model.dof_frictionloss.max() > 0.0
+    bare = model.__copy__()
+    bare.dof_frictionloss[:] = 0.0
+    qpos, qvel = [p.initial_qpos], [p.initial_qvel]
+    a = ex.derive_mbar(model, qpos, qvel, p.preset.test_joints, margin=0.25)
+    b = ex.derive_mbar(bare, qpos, qvel, p.preset.test_joints, margin=0.25)
+    np.testing.assert_allclose(a[0], b[0], rtol=1e-9)
+    assert a[1] == pytest.approx(b[1], rel=1e-9)
+    from tdcflc.robot.inertia import one_step_response
+
+    on = one_step_response(model, qpos[0], qvel[0], p.preset.test_joints, frictionloss_off=False)
+    off = one_step_response(model, qpos[0], qvel[0], p.preset.test_joints)
+    assert not np.allclose(on, off, rtol=1e-4)
 
 
 def test_unknown_names_are_refused():

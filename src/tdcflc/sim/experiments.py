@@ -286,34 +286,23 @@ def _apply_springs(model: mujoco.MjModel, preset: ExperimentPreset, q0: Mapping[
         model.dof_damping[model.jnt_dofadr[jid]] = b
 
 
-def one_step_response(model, qpos, qvel, joints) -> np.ndarray:
-    """A_d = d qvel_{k+1} / d tau_k / dt over ``joints`` [1/(kg m^2)], by ``mjd_transitionFD``.
-
-    The other actuators hold their torque during the step (what a TDC loop sees, SPEC §1).
-    """
-    data = mujoco.MjData(model)
-    data.qpos[:] = qpos
-    data.qvel[:] = qvel
-    mujoco.mj_forward(model, data)
-    nv, nu, na = model.nv, model.nu, model.na
-    B = np.zeros((2 * nv + na, nu))
-    mujoco.mjd_transitionFD(model, data, 1e-6, True, None, B, None, None)
-    dofs, acts = [], []
-    for j in joints:
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)
-        dofs.append(int(model.jnt_dofadr[jid]))
-        acts.append(next(a for a in range(nu) if int(model.actuator_trnid[a, 0]) == jid))
-    gear = model.actuator_gear[acts, 0]
-    rows = B[nv + np.array(dofs)]
-    return rows[:, np.array(acts)] * gear[None, :] / model.opt.timestep
-
-
 def derive_mbar(model, qpos_T, qvel_T, joints, *, margin: float):
     """Model-derived M-bar of ``joints``: ``alpha diag(M)`` with alpha from the one-step
-    responses at the poses ``qpos_T`` by :func:`tdcflc.control.stability.recommend_mbar`."""
+    responses at the poses ``qpos_T`` by :func:`tdcflc.control.stability.recommend_mbar`.
+
+    The responses come from :func:`tdcflc.robot.inertia.one_step_response` (``mjd_transitionFD``,
+    the other actuators' torques held, contacts of the pose, torque limits lifted) with the
+    joint friction loss of **every** joint off, as SPEC §1 asks: friction loss hides the
+    instability near the limit. (In ``paper-ankle`` the servo joints keep their friction loss in
+    the runs; switching it off for the derivation moves M-bar by -0.17 %, docs/sim.md.)
+    """
     recommend = need("tdcflc.control.stability", "recommend_mbar")
+    one_step_response = need("tdcflc.robot.inertia", "one_step_response")
     A = np.stack(
-        [one_step_response(model, p, v, joints) for p, v in zip(qpos_T, qvel_T, strict=True)]
+        [
+            one_step_response(model, p, v, joints, frictionloss_off=True)
+            for p, v in zip(qpos_T, qvel_T, strict=True)
+        ]
     )
     data = mujoco.MjData(model)
     nv = model.nv
