@@ -112,6 +112,30 @@ def test_model_mbar_is_derived_with_every_joint_friction_loss_off():
     assert not np.allclose(on, off, rtol=1e-4)
 
 
+def test_pd_baseline_uses_the_stiff_servo_gains_and_make_controller_keeps_its_default():
+    from tdcflc.control import make_controller
+
+    p = ex.prepare("paper-ankle", True)
+    mb = p.mbar_model
+    pd = ex.default_controller_factory(
+        "pd", 1, mbar=mb, dt=1e-3, kp=100.0, kd=20.0, torque_limit=None, pd_gains=p.preset.pd_gains
+    )
+    assert p.preset.pd_gains == (20.0, 0.5)
+    np.testing.assert_allclose(pd.kp, 20.0)
+    np.testing.assert_allclose(pd.kd, 0.5)
+    soft = make_controller("pd", 1, mbar=mb, dt=1e-3)  # documented default: Mbar Kp, Mbar Kd
+    np.testing.assert_allclose(soft.kp, mb * 100.0)
+    np.testing.assert_allclose(soft.kd, mb * 20.0)
+    with pytest.raises(ParameterError, match="pd_gains"):
+        make_controller("pd", 1, mbar=mb, dt=1e-3, pd_gains=(20.0,))
+    # on a short horizon the servo-gain PD tracks within the servo's typical error (< 0.1 rad)
+    r = ex.run_case(
+        dataclasses.replace(p, options=SimOptions(duration_s=0.25)), "mbar-model", "pd", 0
+    )
+    assert r.complete
+    assert r.metrics(["l_ankle_pitch"])["l_ankle_pitch"]["rms_error_rad"] < 0.1
+
+
 def test_unknown_names_are_refused():
     p = ex.prepare("paper-ankle", True)
     with pytest.raises(LookupNameError, match="mbar-model"):

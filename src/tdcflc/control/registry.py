@@ -4,6 +4,9 @@ Names (``CONTROLLER_NAMES``):
 
 - ``"pd"``: PD with Kp_nm = Mbar Kp [N m/rad] and Kd_nm = Mbar Kd [N m s/rad], i.e. the same
   stiffness and damping TDC injects, but without the time-delay estimate (and no feedforward).
+  ``pd_gains=(Kp_nm, Kd_nm)`` replaces these with explicit gains (the sim's presets use the
+  stiff servo's 20 N m/rad, 0.5 N m s/rad: Mbar-scaled gains are far too soft when Mbar is a
+  small ankle inertia, see docs/sim.md).
 - ``"tdc"``: plain TDC, eq. (9).
 - ``"tdc-ivf"``: TDC + Gamma s (``LinearCorrection``).
 - ``"tdc-tsm"``: TDC + K_t |s|^a sgn(s) (``TerminalSlidingCorrection``).
@@ -108,22 +111,33 @@ def make_controller(
     accel_filter_hz: float | None = None,
     leak_hz: float = 0.0,
     design: CorrectionDesign = DEFAULT_DESIGN,
+    pd_gains=None,
 ):
     """A controller of ``CONTROLLER_NAMES`` for n joints.
 
     Args:
         name: One of ``CONTROLLER_NAMES``.
         n: Number of joints.
-        mbar: M-bar [kg m^2], scalar or (n,); for "pd" it scales the gains (see module doc).
+        mbar: M-bar [kg m^2], scalar or (n,); for "pd" it scales the gains (see module doc)
+            unless ``pd_gains`` is given.
         dt: Sample period [s].
         kp, kd: Injected error dynamics [1/s^2], [1/s] (paper: 100, 20).
         torque_limit: [N m], scalar or (n,), None = no limit.
         accel, accel_filter_hz, leak_hz: see :class:`TDC` (ignored by "pd").
         design: Correction parameters (default: the designed ``DEFAULT_DESIGN``).
+        pd_gains: For "pd" only: (Kp_nm [N m/rad], Kd_nm [N m s/rad]), each scalar or (n,),
+            used as they are instead of Mbar Kp, Mbar Kd (``mbar``, ``kp``, ``kd`` are then
+            ignored). None (default): the Mbar-scaled gains. Ignored by the other controllers.
     """
     check_choice("controller", name, CONTROLLER_NAMES)
     n = check_count(n)
     if name == "pd":
+        if pd_gains is not None:
+            if len(pd_gains) != 2:
+                raise ParameterError(f"pd_gains must be (Kp_nm, Kd_nm), got {pd_gains!r}")
+            kp_nm = joint_array("pd_gains[0] (Kp_nm)", pd_gains[0], n)
+            kd_nm = joint_array("pd_gains[1] (Kd_nm)", pd_gains[1], n, allow_zero=True)
+            return PD(kp_nm, kd_nm, torque_limit, n=n)
         mb = joint_array("mbar", mbar, n)
         kp_a = joint_array("kp", kp, n)
         kd_a = joint_array("kd", kd, n, allow_zero=True)

@@ -91,6 +91,10 @@ class ExperimentPreset:
     angle at t = 0 (the operating angle, MuJoCo ``qpos_spring``), never about 0 (SPEC §5)."""
     servo: ServoGains = field(default_factory=ServoGains)
     """PD servo holding the joints not under test."""
+    pd_gains: tuple[float, float] | None = (20.0, 0.5)
+    """(Kp [N m/rad], Kd [N m s/rad]) of the ``pd`` baseline on the test joints: the stiff
+    servo's gains (docs/sim.md). None = ``make_controller``'s Mbar Kp, Mbar Kd (0.54 N m/rad at
+    the ankle: too soft, the robot fell in every run)."""
     model_torque_limit_nm: float = 2.5
     """Torque limit of every other joint [N m] (MX-28 stall torque)."""
     mbar_margin: float = 0.25
@@ -127,6 +131,9 @@ class ExperimentPreset:
                 for j, (k, b) in self.spring.items()
             },
             "servo_other_joints": self.servo.to_json(),
+            "pd_baseline_gains": None
+            if self.pd_gains is None
+            else {"kp_nm_rad": self.pd_gains[0], "kd_nm_s_rad": self.pd_gains[1]},
             "model_torque_limit_nm": self.model_torque_limit_nm,
             "mbar_margin": self.mbar_margin,
             "mbar_samples": self.mbar_samples,
@@ -412,13 +419,16 @@ ControllerFactory = Callable[..., object]
 
 
 def default_controller_factory(
-    name: str, n: int, *, mbar, dt, kp, kd, torque_limit, design=None, leak_hz=0.0
+    name: str, n: int, *, mbar, dt, kp, kd, torque_limit, design=None, leak_hz=0.0, pd_gains=None
 ):
-    """:func:`tdcflc.control.make_controller`; ``design`` a dict of CorrectionDesign fields."""
+    """:func:`tdcflc.control.make_controller`; ``design`` a dict of CorrectionDesign fields,
+    ``pd_gains`` the PD baseline's (Kp [N m/rad], Kd [N m s/rad]) or None."""
     make_controller = need("tdcflc.control", "make_controller")
     kw = {}
     if design is not None:
         kw["design"] = need("tdcflc.control", "CorrectionDesign")(**dict(design))
+    if pd_gains is not None:
+        kw["pd_gains"] = tuple(pd_gains)
     return make_controller(
         name, n, mbar=mbar, dt=dt, kp=kp, kd=kd, torque_limit=torque_limit, leak_hz=leak_hz, **kw
     )
@@ -450,6 +460,7 @@ def run_case(
         torque_limit=st.torque_limit_nm,
         design=preset.design,
         leak_hz=preset.leak_hz,
+        pd_gains=preset.pd_gains,
     )
     groups = [
         ControlGroup(
