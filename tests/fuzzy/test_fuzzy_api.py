@@ -65,6 +65,8 @@ def test_evaluator_rejects_bad_shapes_and_non_finite_inputs():
         paper_fis().evaluate(x)
     with pytest.raises(ParameterError, match=r"shape \(n, 2\)"):
         paper_fis().evaluate(np.zeros((4, 3)))
+    with pytest.raises(ParameterError, match="must be numbers"):
+        paper_fis().evaluate([["a", 0.0]])
 
 
 def test_inputs_are_clipped_to_their_ranges():

@@ -151,7 +151,12 @@ class MamdaniFIS:
         Raises:
             ParameterError: wrong shape or a non-finite input (before any work).
         """
-        arr = np.ascontiguousarray(x, dtype=np.float64)
+        try:
+            arr = np.ascontiguousarray(x, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ParameterError(
+                f"x must be numbers of shape (n, {self.n_inputs}), got {type(x).__name__} {x!r:.80}"
+            ) from None
         single = arr.ndim == 1
         if single:
             arr = arr.reshape(1, -1)
@@ -184,9 +189,9 @@ class MamdaniFIS:
 
         ``x`` is a C-contiguous float64 array of shape (n, n_inputs); ``out`` a preallocated
         float64 array of shape (n,) (one output) or (n, n_outputs). Nothing is allocated per call.
-        The kernel is compiled by numba on the first call ever (a few seconds) and cached on disk
-        (``cache=True``), so later processes load it in well under a second. An evaluator owns its
-        scratch buffer: use one evaluator per thread.
+        The kernel is compiled by numba the first time any FIS is evaluated on a machine (about
+        10 s) and cached on disk (``cache=True``); later processes load it in well under a second.
+        An evaluator owns its scratch buffer: use one evaluator per thread.
 
         Raises (from ``ev``):
             ParameterError: mismatched shapes, or a non-finite input (checked for every row
