@@ -115,3 +115,19 @@ def test_paper_fis_bisector_exact_on_a_single_triangle():
     assert fis.evaluate([0.0, 0.0]) == pytest.approx(0.5, abs=1e-15)
     # VH clipped to [0.75, 1]: rising ramp, half area at 0.75 + 0.25 / sqrt(2)
     assert fis.evaluate([-0.5, 0.0]) == pytest.approx(0.75 + 0.25 / np.sqrt(2), abs=1e-14)
+
+
+def test_defuzzifiers_exact_on_a_clipped_plateau():
+    """err = -0.625, derr = 0: NB = NM = 0.5 fire VH at 0.5, so the set is min(0.5, 4 (y - 0.75))
+    on [0.75, 1]: a ramp to 0.875, then a plateau. Hand-computed values."""
+    x = [-0.625, 0.0]
+    expected = {
+        "som": 0.875,
+        "lom": 1.0,
+        "mom": 0.9375,
+        "bisector": 0.90625,  # half the area 0.09375 is reached 0.03125 into the plateau
+        "centroid": (0.078125 / 3 + 0.05859375) / 0.09375,
+    }
+    for method, value in expected.items():
+        got = replace(paper_fis(), defuzzification=method).evaluate(x)
+        assert got == pytest.approx(value, abs=1e-15), method
