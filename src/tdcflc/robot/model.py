@@ -324,7 +324,10 @@ class _Builder:
         )
         vis = ET.SubElement(root, "visual")
         ET.SubElement(vis, "global", offwidth="1920", offheight="1080")
-        ET.SubElement(vis, "quality", shadowsize="2048")
+        # Software (Mesa) rendering shows shadow acne with the default shadow frustum; a tighter
+        # frustum on a light that follows the robot (mode="trackcom") and a larger map remove it.
+        ET.SubElement(vis, "map", shadowclip="0.3")
+        ET.SubElement(vis, "quality", shadowsize="4096")
         asset = ET.SubElement(root, "asset")
         ET.SubElement(
             asset,
@@ -349,7 +352,7 @@ class _Builder:
             rgb2="0.7 0.7 0.7",
         )
         ET.SubElement(
-            asset, "material", name="floor", texture="grid", texrepeat="8 8", reflectance="0.1"
+            asset, "material", name="floor", texture="grid", texrepeat="8 8", reflectance="0"
         )
         ET.SubElement(asset, "material", name="servo", rgba="0.2 0.2 0.22 1")
         ET.SubElement(asset, "material", name="frame", rgba="0.75 0.75 0.8 1")
@@ -375,6 +378,7 @@ class _Builder:
             world,
             "light",
             name="sun",
+            mode="trackcom",
             pos="0.5 -0.5 2.0",
             dir="-0.25 0.25 -1",
             directional="true",
