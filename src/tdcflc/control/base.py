@@ -135,3 +135,41 @@ def shape_error(n: int, arrays: tuple[np.ndarray, ...], names: tuple[str, ...]) 
         if shape != (n,):
             return ParameterError(f"{name} must be a 1-D array of length {n}, got shape {shape}")
     return ParameterError(f"arrays must be 1-D float64 of length {n}")
+
+
+def infer_n(n, *values) -> int:
+    """The joint count: ``n`` if given, else the length of the first array-valued parameter."""
+    if n is not None:
+        return check_count(n)
+    for v in values:
+        if v is not None and np.ndim(v) == 1:
+            return check_count(len(v))
+    return 1
+
+
+class GainController:
+    """Shared state of the controllers without a sliding surface (PD, computed torque).
+
+    Validates ``kp`` (> 0), ``kd`` (>= 0) and the torque limit for ``n`` joints; ``s`` and
+    ``last_correction`` are zeros, kept for the common logging interface.
+    """
+
+    def __init__(self, kp, kd, torque_limit, n: int | None) -> None:
+        n = infer_n(n, kp, kd, torque_limit)
+        self.n = n
+        self.kp = joint_array("kp", kp, n)
+        self.kd = joint_array("kd", kd, n, allow_zero=True)
+        self.torque_limit = torque_limit
+        self._lim = limit_array(torque_limit, n)
+        self._out = np.zeros(n)
+        self._s = np.zeros(n)
+        self.last_correction = np.zeros(n)
+
+    @property
+    def s(self) -> np.ndarray:
+        return self._s
+
+    def reset(self, q, qd, tau=None) -> None:
+        state_array("q", q, self.n)
+        state_array("qd", qd, self.n)
+        self._out[:] = state_array("tau", tau, self.n)

@@ -6,14 +6,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from tdcflc.control.base import joint_array, limit_array, shape_error, state_array
-from tdcflc.control.pd import _infer_n
+from tdcflc.control.base import GainController, shape_error
 from tdcflc.errors import ParameterError
 
 Dynamics = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
-class ComputedTorque:
+class ComputedTorque(GainController):
     """tau = M(q) (qdd_d + Kd ed + Kp e) + b(q, qd), clipped to ``torque_limit``.
 
     Args:
@@ -36,27 +35,10 @@ class ComputedTorque:
             raise ParameterError(
                 f"dynamics must be a callable (q, qd) -> (M, bias), got {type(dynamics).__name__}"
             )
-        n = _infer_n(n, kp, kd, torque_limit)
-        self.n = n
-        self.kp = joint_array("kp", kp, n)
-        self.kd = joint_array("kd", kd, n, allow_zero=True)
+        super().__init__(kp, kd, torque_limit, n)
         self.dynamics = dynamics
-        self.torque_limit = torque_limit
-        self._lim = limit_array(torque_limit, n)
-        self._u = np.zeros(n)
-        self._v = np.zeros(n)
-        self._out = np.zeros(n)
-        self._s = np.zeros(n)
-        self.last_correction = np.zeros(n)
-
-    @property
-    def s(self) -> np.ndarray:
-        return self._s
-
-    def reset(self, q, qd, tau=None) -> None:
-        state_array("q", q, self.n)
-        state_array("qd", qd, self.n)
-        self._out[:] = state_array("tau", tau, self.n)
+        self._u = np.zeros(self.n)
+        self._v = np.zeros(self.n)
 
     def torque(self, q, qd, q_ref, qd_ref, qdd_ref, tau_applied=None) -> np.ndarray:
         n = self.n

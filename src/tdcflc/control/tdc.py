@@ -21,13 +21,13 @@ import numpy as np
 from tdcflc.control import _kernels as K
 from tdcflc.control.base import (
     check_dt,
+    infer_n,
     joint_array,
     limit_array,
     shape_error,
     state_array,
 )
 from tdcflc.control.corrections import Correction
-from tdcflc.control.pd import _infer_n
 from tdcflc.errors import ParameterError
 
 AccelEstimate = Literal["velocity", "position"]
@@ -76,7 +76,7 @@ class TDC:
         leak_hz: float = 0.0,
         n: int | None = None,
     ) -> None:
-        n = _infer_n(n, mbar, kp, kd, torque_limit)
+        n = infer_n(n, mbar, kp, kd, torque_limit)
         self.n = n
         self.dt = check_dt(dt)
         self.mbar = joint_array("mbar", mbar, n)
