@@ -11,7 +11,10 @@ import fcntl
 import os
 import platform
 import re
+import statistics
 import tempfile
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 RESULTS = Path(__file__).with_name("RESULTS.md")
@@ -62,3 +65,13 @@ def write_section(name: str, title: str, body: str) -> Path:
             f.write(text)
         os.replace(tmp, RESULTS)
     return RESULTS
+
+
+def median_time(fn: Callable[[], object], repeat: int) -> float:
+    """Median wall time [s] of ``repeat`` calls of ``fn`` (the machines are shared: use medians)."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)

@@ -10,10 +10,8 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -21,18 +19,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
 
-from _results import write_section
+from _results import median_time, write_section
 from tdcflc.report import figures as F
 from tdcflc.report import media
-
-
-def _median_s(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def main() -> int:
@@ -73,13 +62,13 @@ def main() -> int:
             ),
         }
         for name, fn in cases.items():
-            rows.append((f"{name}, build + save 150 dpi PNG", _median_s(fn, args.repeat)))
+            rows.append((f"{name}, build + save 150 dpi PNG", median_time(fn, args.repeat)))
         frames = [rng.integers(0, 255, (360, 480, 3), dtype=np.uint8) for _ in range(args.frames)]
         smooth = [np.full((360, 480, 3), (4 * k) % 256, dtype=np.uint8) for k in range(args.frames)]
-        mp4 = _median_s(
+        mp4 = median_time(
             lambda: media.write_video(smooth, out / "v.mp4", progress=False), args.repeat
         )
-        gif = _median_s(
+        gif = median_time(
             lambda: media.write_video(smooth, out / "v.gif", progress=False), args.repeat
         )
         rows.append(("mp4 encode, per 480 x 360 frame", mp4 / args.frames))
@@ -87,7 +76,7 @@ def main() -> int:
         rows.append(
             (
                 "filmstrip of 6 frames 480 x 360, compose + PNG",
-                _median_s(
+                median_time(
                     lambda: media.filmstrip(frames[:6], out / "fs.png", [str(i) for i in range(6)]),
                     args.repeat,
                 ),
@@ -109,7 +98,7 @@ def main() -> int:
             rows.append(
                 (
                     "MuJoCo render, per 480 x 360 frame (after start-up)",
-                    _median_s(render, args.repeat) / args.frames,
+                    median_time(render, args.repeat) / args.frames,
                 )
             )
         except Exception as exc:  # rendering is optional here; say why it is missing

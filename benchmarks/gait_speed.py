@@ -7,12 +7,11 @@ optimization <= 2 min on the 2-core machine.
 
 from __future__ import annotations
 
-import statistics
 import time
 
 import numpy as np
 
-from _results import write_section
+from _results import median_time, write_section
 from tdcflc.gait.cost import GaitProblem, GaitProblemSpec
 from tdcflc.gait.defaults import DEFAULT_SEED, ONE_STEP, PSO_ITERATIONS, PSO_PARTICLES, WALK
 from tdcflc.gait.fk import leg_fk
@@ -21,15 +20,6 @@ from tdcflc.gait.ik import leg_ik
 from tdcflc.gait.parameterization import PARAM_BOUNDS, TangoParams, build_motion
 from tdcflc.gait.pso import PSOSettings
 from tdcflc.gait.walking import joint_motion
-
-
-def median_time(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def main() -> None:
