@@ -324,10 +324,9 @@ class _Builder:
         )
         vis = ET.SubElement(root, "visual")
         ET.SubElement(vis, "global", offwidth="1920", offheight="1080")
-        # Software (Mesa) rendering shows shadow acne with the default shadow frustum; a tighter
-        # frustum on a light that follows the robot (mode="trackcom") and a larger map remove it.
-        ET.SubElement(vis, "map", shadowclip="0.3")
-        ET.SubElement(vis, "quality", shadowsize="4096")
+        # No shadows: software (Mesa) rendering, the headless default here, speckles the floor
+        # with shadow acne at every shadow-map setting tried, and shadows cost 40 % per frame.
+        # The light follows the robot (mode="trackcom") so the walk is lit evenly.
         asset = ET.SubElement(root, "asset")
         ET.SubElement(
             asset,
@@ -382,7 +381,7 @@ class _Builder:
             pos="0.5 -0.5 2.0",
             dir="-0.25 0.25 -1",
             directional="true",
-            castshadow="true",
+            castshadow="false",
             diffuse="0.8 0.8 0.8",
         )
         ET.SubElement(
