@@ -186,7 +186,13 @@ def write_video(
     it = iter(frames_iterable)
     if total is None and hasattr(frames_iterable, "__len__"):
         total = len(frames_iterable)  # type: ignore[arg-type]
-    bar = tqdm(total=total, desc=f"video {target.name}", unit="frame", disable=not progress)
+    bar = tqdm(
+        total=total,
+        desc=f"video {target.name}",
+        unit="frame",
+        disable=not progress,
+        **({} if os.isatty(2) else {"mininterval": 10.0}),
+    )
     shape: list[tuple[int, ...]] = []
 
     def checked(first: np.ndarray | None = None) -> Iterator[np.ndarray]:

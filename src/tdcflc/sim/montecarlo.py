@@ -2,7 +2,8 @@
 
 Each task is one (preset, setting, controller, seed) run; a worker returns only a small summary
 (status, failure, metrics), never the logs. Tasks run on a ``ProcessPoolExecutor`` (2 workers by
-default, the machine's cores) with a tqdm progress bar; ``jobs=1`` runs them in this process.
+default, the machine's cores) with a progress bar (tqdm on a terminal, a line every 10 %
+otherwise: ``tdcflc.sim.progress``); ``jobs=1`` runs them in this process.
 Results come back in task order, so a summary does not depend on the number of workers.
 """
 
@@ -13,11 +14,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
-from tqdm.auto import tqdm
-
 from tdcflc.errors import ParameterError
 from tdcflc.sim import experiments as ex
 from tdcflc.sim.metrics import aggregate
+from tdcflc.sim.progress import progress_bar
 
 
 @dataclass(frozen=True)
@@ -85,7 +85,7 @@ def run_tasks(
     """
     if int(jobs) < 1:
         raise ParameterError(f"jobs must be >= 1, got {jobs!r}")
-    bar = tqdm(total=len(tasks), disable=not progress, desc="runs", unit="run")
+    bar = progress_bar(total=len(tasks), disable=not progress, desc="runs", unit="run")
     out: list[dict] = []
     try:
         if int(jobs) == 1:
