@@ -42,8 +42,9 @@ def register(subparsers) -> None:
     t = subparsers.add_parser(
         "tune",
         help="design the corrections (IVF, TSM, FLC) of a preset on training seeds",
-        description="Grid-search each correction on training seeds (never the evaluation seeds) "
-        "and keep the lowest RMS error whose torque total variation stays within the budget.",
+        description="Coarse-to-fine log-spaced search of each correction on training seeds "
+        "(never the evaluation seeds); keep the lowest RMS error whose torque total variation "
+        "stays within the budget (tdcflc.sim.tuning, docs/sim.md).",
     )
     t.add_argument("preset", choices=PRESET_NAMES, nargs="?", default="paper-ankle")
     t.add_argument("--setting", default="mbar-model")

@@ -153,18 +153,19 @@ would exceed the 2.5 N m motors everywhere), the paper's viscous term, noise pow
 
 PAPER_ANKLE_DESIGN: Mapping[str, float] = MappingProxyType(
     {
-        "ivf_gain": 175.0,
-        "tsm_gain": 150.0,
-        "tsm_power": 0.9,
-        "flc_gain": 2.0,
-        "flc_s_scale": 200.0,
-        "flc_ds_scale": 200.0,
-        "flc_u_scale": 5000.0,
+        # tdcflc.sim.tuning.tune (4 refinement levels), benchmarks/correction_design.json:
+        "ivf_gain": 10.0**2.25,  # 177.8 1/s
+        "tsm_gain": 10.0**2.25,  # 177.8
+        "tsm_power": 1.0 - 10.0**-1.84375,  # 0.9857
+        "flc_gain": 2.0,  # the paper's K
+        "flc_s_scale": 10.0**3.21875,  # S_e = 1655 rad/s
+        "flc_ds_scale": 10.0**0.4375,  # S_de = 2.738 rad/s
+        "flc_u_scale": 10.0**1.6875 * 10.0**3.21875 / 2.0,  # S_u = 40292 rad/s^2 (K S_u/S_e 48.7)
     }
 )
 """The corrections' parameters for ``paper-ankle``, chosen by ``tdcflc tune paper-ankle``
-(:mod:`tdcflc.sim.tuning`: training seeds 1000-1004, TV budget 1.2x TDC; docs/sim.md). K = 2 is
-the paper's."""
+(:mod:`tdcflc.sim.tuning`: coarse-to-fine log search on training seeds 1000-1004, lowest RMS
+with a torque TV at most 1.2x TDC's; docs/sim.md). K = 2 is the paper's."""
 
 PRESETS: Mapping[str, ExperimentPreset] = MappingProxyType(
     {
