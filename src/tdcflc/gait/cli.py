@@ -45,18 +45,17 @@ def _default(args: argparse.Namespace) -> int:
 
 
 def _optimize(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     from tdcflc.errors import ParameterError
     from tdcflc.gait.generate import optimized_trajectory
     from tdcflc.gait.pso import PSOSettings
     from tdcflc.gait.trajectory import check_output
+    from tdcflc.progress import progress_bar
 
     check_output(args.out, overwrite=args.overwrite)  # before the PSO, not after it
     if args.workers < 1:
         raise ParameterError(f"--workers must be >= 1 (processes), got {args.workers}")
     settings = PSOSettings(particles=args.particles, iterations=args.iterations)
-    with tqdm(total=args.iterations, desc=f"PSO {args.name}", unit="it") as bar:
+    with progress_bar(total=args.iterations, desc=f"PSO {args.name}", unit="it") as bar:
 
         def progress(it: int, best: float) -> None:
             bar.set_postfix(best=f"{best:.4g}")

@@ -3,7 +3,7 @@
 Each task is one (preset, setting, controller, seed) run; a worker returns only a small summary
 (status, failure, metrics), never the logs. Tasks run on a ``ProcessPoolExecutor`` (2 workers by
 default, the machine's cores) with a progress bar (tqdm on a terminal, a line every 10 %
-otherwise: ``tdcflc.sim.progress``); ``jobs=1`` runs them in this process.
+otherwise: ``tdcflc.progress``); ``jobs=1`` runs them in this process.
 Results come back in task order, so a summary does not depend on the number of workers.
 """
 
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from tdcflc.errors import ParameterError
 from tdcflc.sim import experiments as ex
 from tdcflc.sim.metrics import aggregate
-from tdcflc.sim.progress import progress_bar
+from tdcflc.progress import progress_bar
 
 
 @dataclass(frozen=True)

@@ -42,7 +42,7 @@ import numpy as np
 
 from tdcflc.errors import ParameterError
 from tdcflc.sim import experiments as ex
-from tdcflc.sim.progress import progress_bar
+from tdcflc.progress import progress_bar
 
 TRAIN_SEEDS: tuple[int, ...] = (1000, 1001, 1002, 1003, 1004)
 

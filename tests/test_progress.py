@@ -2,7 +2,7 @@
 
 import io
 
-from tdcflc.sim.progress import SparseProgress, progress_bar
+from tdcflc.progress import SparseProgress, progress_bar
 
 
 class _Tty(io.StringIO):
@@ -28,3 +28,11 @@ def test_progress_is_sparse_off_a_terminal_and_a_bar_on_one():
     with progress_bar(total=10, disable=True, stream=quiet) as bar:
         bar.update(10)
     assert quiet.getvalue() == ""
+
+
+def test_postfix_appears_on_the_next_line():
+    out = io.StringIO()
+    with progress_bar(total=10, desc="PSO", stream=out) as bar:
+        bar.set_postfix(best="0.69")
+        bar.update(5)
+    assert "best=0.69" in out.getvalue().splitlines()[1]

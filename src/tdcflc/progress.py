@@ -26,6 +26,7 @@ class SparseProgress:
         self._next = self._step
         self._t0 = time.monotonic()
         self._closed = False
+        self._postfix = ""
         self._line("start")
 
     def _line(self, what: str) -> None:
@@ -33,10 +34,15 @@ class SparseProgress:
         el = time.monotonic() - self._t0
         pct = 100.0 * self.n / self.total if self.total else 100.0
         print(
-            f"{self.desc}: {self.n}/{self.total} {self.unit} ({pct:.0f} %), {el:.0f} s {what}",
+            f"{self.desc}: {self.n}/{self.total} {self.unit} ({pct:.0f} %), {el:.0f} s"
+            f"{' ' + what if what else ''}{self._postfix}",
             file=s,
             flush=True,
         )
+
+    def set_postfix(self, **values) -> None:
+        """Values shown at the end of the next line (tqdm's ``set_postfix``)."""
+        self._postfix = "".join(f", {k}={v}" for k, v in values.items())
 
     def update(self, k: int = 1) -> None:
         self.n += int(k)
@@ -59,6 +65,9 @@ class SparseProgress:
 
 class _Null:
     n = 0
+
+    def set_postfix(self, **values) -> None:
+        pass
 
     def update(self, k: int = 1) -> None:
         self.n += int(k)
