@@ -37,3 +37,14 @@ def test_cli_help_runs():
     assert "tdcflc" in out.stdout
     for command in ("reproduce", "fis", "model", "gait"):
         assert command in out.stdout, f"command {command!r} missing from --help"
+
+
+def test_deviations_ship_with_the_package():
+    """report.md quotes docs/deviations.md; an installed package carries the same text."""
+    from importlib.resources import files
+    from pathlib import Path
+
+    shipped = (files("tdcflc") / "data" / "deviations.md").read_text(encoding="utf-8")
+    docs = Path(__file__).resolve().parents[1] / "docs" / "deviations.md"
+    assert shipped == docs.read_text(encoding="utf-8")
+    assert "## Simulation and experiments" in shipped

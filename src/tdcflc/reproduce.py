@@ -360,8 +360,12 @@ def _walk_figures(
 
 
 def _deviations_text() -> str | None:
-    path = Path(__file__).resolve().parents[2] / "docs" / "deviations.md"
-    return path.read_text() if path.exists() else None
+    """docs/deviations.md, shipped in the package as ``tdcflc/data/deviations.md`` (a link to it
+    in the source tree), so that an installed package writes every deviation into report.md."""
+    from importlib.resources import files
+
+    path = files("tdcflc") / "data" / "deviations.md"
+    return path.read_text(encoding="utf-8") if path.is_file() else None
 
 
 # --------------------------------------------------------------------------- main job
