@@ -44,8 +44,12 @@ def main() -> None:
     for seed in SEEDS:
         c = Counted(problem)
         t0 = time.perf_counter()
-        pso_minimize(c, PARAM_BOUNDS, rng=np.random.default_rng(seed),
-                     settings=PSOSettings(particles=PSO_PARTICLES, iterations=PSO_ITERATIONS))
+        pso_minimize(
+            c,
+            PARAM_BOUNDS,
+            rng=np.random.default_rng(seed),
+            settings=PSOSettings(particles=PSO_PARTICLES, iterations=PSO_ITERATIONS),
+        )
         results["PSO"].append((c.trace[budget - 1], time.perf_counter() - t0, c.trace[:budget]))
 
         c = Counted(problem)

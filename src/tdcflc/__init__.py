@@ -3,7 +3,7 @@
 Sub-packages (data flows one way, top to bottom):
 
 - :mod:`tdcflc.fuzzy`   Mamdani fuzzy inference, MATLAB ``.fis`` files, the paper's FIS.
-- :mod:`tdcflc.control` PD, computed torque, TDC and its corrections (FLC, IVF, TSM), stability check.
+- :mod:`tdcflc.control` PD, computed torque, TDC + corrections (FLC, IVF, TSM), stability check.
 - :mod:`tdcflc.robot`   the DARWIN-OP-based 24-DOF humanoid, built in code as MJCF.
 - :mod:`tdcflc.gait`    leg IK, multibody ZMP, the tango walking trajectory and its PSO.
 - :mod:`tdcflc.sim`     closed-loop MuJoCo simulation, disturbances, experiments, Monte Carlo.

@@ -15,9 +15,9 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 from tdcflc.errors import ParameterError
+from tdcflc.progress import progress_bar
 from tdcflc.sim import experiments as ex
 from tdcflc.sim.metrics import aggregate
-from tdcflc.progress import progress_bar
 
 
 @dataclass(frozen=True)

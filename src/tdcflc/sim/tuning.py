@@ -41,8 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from tdcflc.errors import ParameterError
-from tdcflc.sim import experiments as ex
 from tdcflc.progress import progress_bar
+from tdcflc.sim import experiments as ex
 
 TRAIN_SEEDS: tuple[int, ...] = (1000, 1001, 1002, 1003, 1004)
 
