@@ -204,10 +204,18 @@ def _paper_comparison(experiments: dict) -> dict:
         joints = (ctrl.get(c) or {}).get("joints")
         return None if not joints else joints[j][m]
 
+    def every_run_complete(c) -> bool:
+        e = ctrl.get(c) or {}
+        return bool(e.get("n_runs")) and e.get("n_complete") == e.get("n_runs")
+
+    # The ratios compare means over the same seeds: when a run of either controller failed, the
+    # means would be over different seed sets (and a failed run would drop out), so no ratio.
+    paired = every_run_complete("tdc") and every_run_complete("tdc-flc")
+
     tdc, flc = metric("tdc", "rms_error_rad"), metric("tdc-flc", "rms_error_rad")
     tv_t, tv_f = metric("tdc", "torque_tv_nm"), metric("tdc-flc", "torque_tv_nm")
-    ratio = flc["mean"] / tdc["mean"] if tdc and flc and tdc["mean"] > 0 else None
-    tv_ratio = tv_f["mean"] / tv_t["mean"] if tv_t and tv_f and tv_t["mean"] > 0 else None
+    ratio = flc["mean"] / tdc["mean"] if paired and tdc["mean"] > 0 else None
+    tv_ratio = tv_f["mean"] / tv_t["mean"] if paired and tv_t["mean"] > 0 else None
     out["ours"] = {
         "experiment": "paper-ankle",
         "setting": FIGURE_SETTING,
@@ -216,6 +224,7 @@ def _paper_comparison(experiments: dict) -> dict:
         "tdc_flc_rms_rad": flc,
         "ratio": ratio,
         "tv_ratio": tv_ratio,
+        "all_runs_complete": paired,
         "ivf_rms_rad": metric("tdc-ivf", "rms_error_rad"),
         "tsm_rms_rad": metric("tdc-tsm", "rms_error_rad"),
         "tdc_flc_paper_rms_rad": metric("tdc-flc-paper", "rms_error_rad"),

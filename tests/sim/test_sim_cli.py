@@ -30,3 +30,23 @@ def test_run_reports_divergence_with_exit_code_3(capsys):
 def test_run_refuses_an_unknown_setting(capsys):
     assert main(["run", "paper-ankle", "--setting", "mbar-9"]) == 1
     assert "mbar-model" in capsys.readouterr().err
+
+
+def test_run_refuses_to_overwrite_a_saved_log_before_running(tmp_path, capsys):
+    npz = tmp_path / "log.npz"
+    npz.write_bytes(b"earlier run")
+    assert main(["run", "paper-ankle", "--save", str(npz)]) == 1
+    err = capsys.readouterr().err
+    assert "already exists" in err and "--save" in err
+    assert npz.read_bytes() == b"earlier run"
+    assert main(["run", "paper-ankle", "--save", str(tmp_path / "log.txt")]) == 1
+    assert ".npz" in capsys.readouterr().err
+
+
+def test_reproduce_refuses_an_existing_folder_naming_the_option(tmp_path, capsys):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "results.json").write_text("{}")
+    assert main(["reproduce", "--quick", "--out", str(out), "--no-progress"]) == 1
+    assert "--overwrite" in capsys.readouterr().err
+    assert (out / "results.json").read_text() == "{}"

@@ -26,12 +26,13 @@ def test_every_controller_runs_deterministically_with_finite_metrics(short, cont
     b = ex.run_case(short, "mbar-model", controller, 11)
     np.testing.assert_array_equal(a.q, b.q)
     np.testing.assert_array_equal(a.tau_applied, b.tau_applied)
+    # on the model M-bar every controller keeps the robot up (the Monte Carlo of both presets:
+    # no failure in mbar-model, docs/sim.md), so a failure here is a bug, not an outcome
+    assert a.complete, a.failure
     assert a.n_done == round(HORIZON_S / 1e-3)
-    if a.complete:
-        for joint, m in a.metrics(short.preset.test_joints).items():
-            assert all(math.isfinite(v) for v in m.values()), (joint, m)
-    else:  # a failure is reported with when, which joint and why
-        assert a.failure.reason and a.failure.time_s <= HORIZON_S
+    for joint, m in a.metrics(short.preset.test_joints).items():
+        assert all(math.isfinite(v) for v in m.values()), (joint, m)
+        assert 0 < m["rms_error_rad"] < 0.1 and m["rms_torque_nm"] > 0, (joint, m)
 
 
 def test_same_seed_same_noise_for_every_controller(short):

@@ -38,3 +38,25 @@ def test_reproduce_quick_end_to_end_and_refuses_to_overwrite(tmp_path, capsys):
     assert main(args) == 1
     assert "already exists" in capsys.readouterr().err
     assert (out / "results.json").read_text() == before
+
+
+def _entry(n_runs, n_complete, rms, tv):
+    joints = {"l_ankle_pitch": {"rms_error_rad": {"mean": rms, "std": 0.0},
+                                "torque_tv_nm": {"mean": tv, "std": 0.0}}}  # fmt: skip
+    return {"n_runs": n_runs, "n_complete": n_complete, "joints": joints}
+
+
+def test_paper_ratio_only_over_the_same_complete_seeds():
+    from tdcflc.reproduce import _paper_comparison
+
+    def comparison(flc_complete):
+        ctrl = {"tdc": _entry(4, 4, 2.0, 100.0), "tdc-flc": _entry(4, flc_complete, 0.5, 110.0)}
+        exp = {"paper-ankle": {"settings": {"mbar-model": {"controllers": ctrl}}}}
+        return _paper_comparison(exp)["ours"]
+
+    ok = comparison(4)
+    assert ok["ratio"] == 0.25 and ok["tv_ratio"] == 1.1 and ok["all_runs_complete"] is True
+    # one TDC-FLC run fell: its mean is over 3 seeds, TDC's over 4; no ratio is claimed
+    part = comparison(3)
+    assert part["ratio"] is None and part["tv_ratio"] is None
+    assert part["all_runs_complete"] is False

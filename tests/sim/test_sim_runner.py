@@ -12,6 +12,7 @@ from tdcflc.sim.detect import FailureCriteria
 from tdcflc.sim.disturbances import PAPER_DISTURBANCE, JointDisturbance
 from tdcflc.sim.metrics import joint_metrics, total_variation
 from tdcflc.sim.runner import ControlGroup, Reference, SimOptions, simulate
+from tdcflc.sim.servo import PDServo, ServoGains
 
 JOINTS = ("shoulder", "elbow")
 ONE_DOF = """
@@ -95,6 +96,37 @@ def test_tdc_tracks_and_the_tde_reads_the_applied_torque():
     assert np.mean(np.abs(lim.tau_cmd) > 1.5) > 0.1
 
 
+class Recorder(StandinTDC):
+    """The stand-in TDC, recording the ``tau_applied`` the runner hands it at every tick."""
+
+    def __init__(self, *a, **kw):
+        super().__init__(*a, **kw)
+        self.seen = []
+
+    def torque(self, q, qd, q_ref, qd_ref, qdd_ref, tau_applied=None):
+        self.seen.append(np.array(tau_applied, dtype=float))
+        return super().torque(q, qd, q_ref, qd_ref, qdd_ref, tau_applied)
+
+
+def test_the_tde_is_handed_the_clamped_torque_of_the_previous_tick_not_the_command():
+    """SPEC §1: at tick k the controller gets the torque the actuator applied during tick k-1
+    (MuJoCo's clamp of command k-1); with the command instead the loop would be a relay."""
+    model = arm_model(limit_nm=1.5)
+    ctl = Recorder(2, mbar=0.01, dt=1e-3)
+    ref = sine_reference(JOINTS, duration_s=0.5)
+    r = simulate(
+        model, ref, [ControlGroup(joints=JOINTS, controller=ctl)],
+        rng=np.random.default_rng(0), disturbances={"shoulder": PAPER_DISTURBANCE},
+    )  # fmt: skip
+    assert r.complete
+    seen = np.array(ctl.seen[1:])  # tick 0 has no previous torque
+    np.testing.assert_allclose(seen, np.clip(r.tau_cmd[:-1], -1.5, 1.5), atol=1e-12)
+    np.testing.assert_array_equal(seen, r.tau_applied[:-1])
+    clamped = np.abs(r.tau_cmd[:-1]) > 1.5 + 1e-9
+    assert clamped.mean() > 0.05  # the check bites: command and applied torque differ there
+    assert np.all(np.abs(seen[clamped] - r.tau_cmd[:-1][clamped]) > 1e-9)
+
+
 def test_mbar_far_too_large_is_reported_as_diverged():
     r = _arm_run(mbar=1.0)
     assert r.status == "diverged"
@@ -163,3 +195,15 @@ def test_metrics_against_hand_values():
     assert m["max_error_deg"] == pytest.approx(math.degrees(0.2))
     assert m["torque_tv_nm"] == pytest.approx(1.0 + 2.0 + 1.5)
     assert total_variation(np.zeros(1)) == 0.0
+
+
+def test_servo_is_the_pd_law_with_feedforward_and_clamp():
+    g = ServoGains(kp_nm_rad=20.0, kd_nm_s_rad=0.5, inertia_ff_kg_m2=0.01)
+    servo = PDServo(3, g, torque_limit=2.5)
+    q, qd = np.array([0.1, -0.2, 0.0]), np.array([1.0, 0.0, -2.0])
+    q_ref, qd_ref, qdd_ref = np.array([0.2, -0.1, 0.5]), np.zeros(3), np.array([10.0, 0.0, 0.0])
+    tau = servo.torque(q, qd, q_ref, qd_ref, qdd_ref).copy()
+    # 20 * 0.1 - 0.5 * 1 + 0.01 * 10 = 1.6; 20 * 0.1 = 2.0; 20 * 0.5 + 0.5 * 2 = 11 -> 2.5
+    np.testing.assert_allclose(tau, [1.6, 2.0, 2.5], atol=1e-12)
+    with pytest.raises(ParameterError, match="torque_limit"):
+        PDServo(3, g, torque_limit=-1.0)

@@ -80,3 +80,13 @@ def test_tune_refuses_bad_input():
         tuning.tune(seeds=())
     with pytest.raises(ParameterError, match="levels"):
         tuning.tune(levels=-1)
+    with pytest.raises(ParameterError, match="jobs"):
+        tuning.tune(jobs=0)
+
+
+def test_tune_refuses_to_rank_against_a_failed_tdc_reference():
+    """M-bar = 1 makes plain TDC diverge: every ratio would be NaN, so the search stops."""
+    from tdcflc.errors import SimulationError
+
+    with pytest.raises(SimulationError, match=r"failed on training seeds \[1000\]"):
+        tuning.tune(setting="mbar-paper", seeds=(1000,), jobs=1, progress=False)

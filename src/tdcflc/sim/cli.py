@@ -56,7 +56,16 @@ def register(subparsers) -> None:
 
 
 def _reproduce(args) -> int:
+    from pathlib import Path
+
+    from tdcflc.errors import ParameterError
     from tdcflc.reproduce import ReproduceOptions, reproduce
+
+    if args.out and Path(args.out).exists() and not args.overwrite:
+        raise ParameterError(
+            f"--out {args.out!r} already exists: an earlier run is never replaced; "
+            "choose a new folder, or pass --overwrite to replace it when the new run completes"
+        )
 
     opts = ReproduceOptions(
         quick=args.quick,
@@ -75,6 +84,8 @@ def _reproduce(args) -> int:
 
 
 def _run(args) -> int:
+    from pathlib import Path
+
     import numpy as np
 
     from tdcflc.errors import ParameterError
@@ -84,6 +95,15 @@ def _run(args) -> int:
     preset.setting(args.setting)
     if args.seed < 0:
         raise ParameterError(f"--seed must be >= 0, got {args.seed}")
+    save = None
+    if args.save:
+        save = Path(args.save)
+        if save.suffix != ".npz":
+            raise ParameterError(f"--save {args.save!r} must name a .npz file")
+        if save.exists():
+            raise ParameterError(f"--save {args.save!r} already exists; it is never overwritten")
+        if not save.parent.is_dir():
+            raise ParameterError(f"--save {args.save!r}: folder {str(save.parent)!r} is missing")
     prepared = ex.prepare(args.preset, args.quick)
     res = ex.run_case(prepared, args.setting, args.controller, args.seed)
     out = {
@@ -93,9 +113,11 @@ def _run(args) -> int:
         "seed": args.seed,
         **res.to_json(preset.test_joints),
     }
-    if args.save:
+    if save is not None:
+        # written under a temporary name and renamed: a half-written log never looks complete
+        tmp = save.with_name(save.name + ".partial.npz")
         np.savez_compressed(
-            args.save,
+            tmp,
             joint_names=np.array(res.joint_names),
             t_s=res.t_s,
             q=res.q,
@@ -112,6 +134,7 @@ def _run(args) -> int:
             cop_xy=res.cop_xy,
             foot_force_n=res.foot_force_n,
         )
+        tmp.replace(save)
     print(json.dumps(out, indent=2))
     return 0 if res.complete else 3
 

@@ -451,28 +451,22 @@ class _ContactProbe:
         self.floor = floor
         self.threshold = options.contact_threshold_n
         self._f = np.zeros(6)
+        self._row = np.full((1, 5), np.nan)
+        if self.sensor_adr is not None:
+            self._layout = np.array(self.sensor_adr, dtype=np.int64)
 
     def measure(self, model, data, cop_out, force_out) -> int:
-        if self.sensor_adr is not None:
-            sd = data.sensordata
-            fl = fr = mx = my = 0.0
-            for side, (adr, f_off, t_off, p_off) in enumerate(self.sensor_adr):
-                fn = sd[adr + f_off + 2]  # net force, world frame: z is the normal on the floor
-                if sd[adr] > 0 and fn > 0:
-                    # the wrench acts at the force-weighted centroid p; the CoP is where it has
-                    # no horizontal torque: c = p + (-T_y, T_x) / F_z
-                    cx, cy = sd[adr + p_off], sd[adr + p_off + 1]
-                    if t_off >= 0:
-                        cx -= sd[adr + t_off + 1] / fn
-                        cy += sd[adr + t_off] / fn
-                    mx += fn * cx
-                    my += fn * cy
-                    if side == 0:
-                        fl = fn
-                    else:
-                        fr = fn
-        else:
-            fl, fr, mx, my = self._from_contacts(model, data)
+        """Normal force of each foot [N] into ``force_out``, the CoP [m] into ``cop_out`` (left
+        as is when no foot is loaded); returns the measured support code (SUPPORT_CODES)."""
+        if self.sensor_adr is not None:  # the loop's own compiled kernel: one CoP formula
+            row = self._row
+            row[:] = np.nan
+            _contacts_into(0, data.sensordata, self._layout, self.threshold, row)
+            force_out[:] = row[0, 2:4]
+            if np.isfinite(row[0, 0]):
+                cop_out[:] = row[0, 0:2]
+            return int(row[0, 4])
+        fl, fr, mx, my = self._from_contacts(model, data)
         force_out[0] = fl
         force_out[1] = fr
         total = fl + fr

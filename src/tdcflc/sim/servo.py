@@ -51,6 +51,9 @@ class PDServo:
         self.s = np.zeros(self.n)
         self.last_correction = np.zeros(self.n)
         self._tau = np.zeros(self.n)
+        self._tmp = np.zeros(self.n)  # scratch: the 1 kHz loop allocates nothing
+        if torque_limit is not None:
+            check_positive("torque_limit", torque_limit)
         self._limit = None if torque_limit is None else float(torque_limit)
 
     def reset(self, q, qd, tau=None) -> None:
@@ -58,12 +61,15 @@ class PDServo:
 
     def torque(self, q, qd, q_ref, qd_ref, qdd_ref, tau_applied=None):
         g = self.gains
-        tau = self._tau
+        tau, tmp = self._tau, self._tmp
         np.subtract(q_ref, q, out=tau)
         tau *= g.kp_nm_rad
-        tau += g.kd_nm_s_rad * (qd_ref - qd)
+        np.subtract(qd_ref, qd, out=tmp)
+        tmp *= g.kd_nm_s_rad
+        tau += tmp
         if g.inertia_ff_kg_m2:
-            tau += g.inertia_ff_kg_m2 * qdd_ref
+            np.multiply(qdd_ref, g.inertia_ff_kg_m2, out=tmp)
+            tau += tmp
         if self._limit is not None:
             np.clip(tau, -self._limit, self._limit, out=tau)
         return tau

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tdcflc.errors import ParameterError
+from tdcflc.errors import ParameterError, SimulationError
 from tdcflc.progress import progress_bar
 from tdcflc.sim import experiments as ex
 
@@ -178,6 +178,8 @@ def tune(
             raise ParameterError(
                 f"no search space for controller {c!r}; valid: {', '.join(spaces)}"
             )
+    if int(jobs) < 1:
+        raise ParameterError(f"jobs must be >= 1, got {jobs!r}")
     if not seeds or min(seeds) < 0:
         raise ParameterError(f"seeds must be non-negative and not empty, got {seeds!r}")
     seeds = tuple(int(s) for s in seeds)
@@ -200,6 +202,12 @@ def tune(
             return [out[i * n : (i + 1) * n] for i in range(len(batch))]
 
         base = np.array(evaluate([("tdc", {})], "tune tdc")[0], dtype=float)
+        if not np.all(base[:, 2]):
+            failed = [s for s, b in zip(seeds, base, strict=True) if not b[2]]
+            raise SimulationError(
+                f"plain TDC failed on training seeds {failed} of {preset!r} / {setting!r}: "
+                "the RMS and TV ratios need its complete runs as the reference"
+            )
         tdc_rms, tdc_tv = float(np.mean(base[:, 0])), float(np.mean(base[:, 1]))
 
         def row_of(c, level, x, params, block) -> dict:
