@@ -14,6 +14,7 @@ from tdcflc.control import (
     TerminalSlidingCorrection,
 )
 from tdcflc.control.plant import JointPlant, Reference, simulate
+from tdcflc.errors import ParameterError
 
 fuzzy = pytest.importorskip("tdcflc.fuzzy")
 
@@ -82,6 +83,7 @@ def test_sign_consistent_rule_base_satisfies_the_sign_condition():
     f = corr.fuzzy(e.ravel(), d.ravel())
     assert np.all(e.ravel() * f >= -1e-12)
     assert np.max(np.abs(f)) == pytest.approx(1.0)  # |fuzzy| reaches S_u
+    corr = _flc("sign-consistent", s_scale=1.0, ds_scale=1.0)
     corr.bind(3, DT)
     f0 = corr.fuzzy(np.array([-1e-3, 0.0, 1e-3]))
     assert f0[0] < 0.0 == f0[1] < f0[2]  # a slope at s = 0, not a dead zone
@@ -123,3 +125,18 @@ def test_reset_s_and_leak():
     for _ in range(3000):
         ctrl.torque(q, q, q + 0.01, q, q)
     assert ctrl.s[0] == pytest.approx(100.0 * 0.01 / (2 * np.pi * 5.0), rel=0.02)
+
+
+def test_a_correction_serves_one_controller():
+    # The compiled loops do not check bounds: a correction rebound to a controller of another
+    # size would write past the first controller's buffers. A second bind is refused.
+    for corr in (LinearCorrection(30.0), TerminalSlidingCorrection(5.0, 0.5), _flc("paper")):
+        TDC(M, 100.0, 20.0, DT, correction=corr, n=2)
+        with pytest.raises(ParameterError, match=r"already bound .* n = 2 joints"):
+            TDC(M, 100.0, 20.0, DT, correction=corr, n=2000)
+    corr = _flc("paper")
+    with pytest.raises(ParameterError, match=r"bind\(n, dt\) first"):
+        corr.fuzzy(np.zeros(3))
+    corr.bind(3, DT)
+    with pytest.raises(ParameterError, match=r"shape \(3,\)"):
+        corr.fuzzy(np.zeros(4))

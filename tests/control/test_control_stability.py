@@ -93,6 +93,12 @@ def test_singular_directions_do_not_limit_alpha():
         (lambda: S.max_alpha(np.eye(2), kind="response"), "diag"),
         (lambda: S.recommend_mbar(COUPLED, margin=1.0), "margin"),
         (lambda: S.spectral_radius(np.zeros((2, 2)), 1.0), "singular"),
+        (lambda: S.spectral_radius(-np.eye(2), 1.0), "not positive definite"),
+        (lambda: S.max_alpha([np.eye(2), [[1.0, 0.5], [0.2, 1.0]]]), r"M_samples\[1\].*symmetric"),
+        (lambda: S.spectral_radius(COUPLED, np.full((2, 2), np.nan)), r"mbar .* finite"),
+        (lambda: S.max_alpha(COUPLED, "ab"), "diag"),
+        (lambda: S.max_alpha(COUPLED, zero_tol=float("nan")), "zero_tol"),
+        (lambda: S.recommend_mbar(COUPLED, margin="a"), "margin"),
     ],
 )
 def test_bad_input_raises(call, match):

@@ -17,6 +17,8 @@ the paper's table, see docs/control.md).
 
 Protocol: ``bind(n, dt)`` (called by TDC once; broadcasts the per-joint parameters and allocates
 the buffers), then ``compute(s, ds, out)`` once per sample, with s, ds = s_k - s_{k-1} [rad/s].
+A correction object serves one controller: a second ``bind`` raises ``ParameterError`` (the
+compiled loops do not check bounds, so buffers sized for another controller would corrupt memory).
 """
 
 from __future__ import annotations
@@ -42,7 +44,21 @@ class Correction(Protocol):
         ...
 
 
-class LinearCorrection:
+class _BindOnce:
+    """Shared bookkeeping: ``n`` is 0 until :meth:`_claim` binds the object to one controller."""
+
+    n: int = 0
+
+    def _claim(self, n: int) -> None:
+        if self.n:
+            raise ParameterError(
+                f"{type(self).__name__} is already bound to a controller of n = {self.n} joints; "
+                "create one correction object per controller"
+            )
+        self.n = n
+
+
+class LinearCorrection(_BindOnce):
     """TDC-IVF: c = Gamma s.
 
     Args:
@@ -55,7 +71,9 @@ class LinearCorrection:
         self.gain: np.ndarray | None = None
 
     def bind(self, n: int, dt: float) -> None:
-        self.gain = joint_array("gain", self._gain_value, n, allow_zero=True)
+        gain = joint_array("gain", self._gain_value, n, allow_zero=True)
+        self._claim(n)
+        self.gain = gain
 
     def compute(self, s, ds, out) -> None:
         np.multiply(self.gain, s, out=out)
@@ -64,7 +82,7 @@ class LinearCorrection:
         return f"LinearCorrection(gain={self._gain_value!r})"
 
 
-class TerminalSlidingCorrection:
+class TerminalSlidingCorrection(_BindOnce):
     """TDC-TSM: c = K_t |s|^a sgn(s).
 
     Args:
@@ -84,8 +102,10 @@ class TerminalSlidingCorrection:
         self.power: np.ndarray | None = None
 
     def bind(self, n: int, dt: float) -> None:
-        self.gain = joint_array("gain", self._gain_value, n, allow_zero=True)
-        self.power = joint_array("power", self._power_value, n)
+        gain = joint_array("gain", self._gain_value, n, allow_zero=True)
+        power = joint_array("power", self._power_value, n)
+        self._claim(n)
+        self.gain, self.power = gain, power
 
     def compute(self, s, ds, out) -> None:
         K.tsm_output(s, self.gain, self.power, out)
@@ -94,7 +114,7 @@ class TerminalSlidingCorrection:
         return f"TerminalSlidingCorrection(gain={self._gain_value!r}, power={self._power_value!r})"
 
 
-class FuzzyCorrection:
+class FuzzyCorrection(_BindOnce):
     """TDC-FLC: c = K fuzzy(s), eqs. (16)-(17), with any two-input Mamdani FIS.
 
     The FIS inputs are err = s / S_e and derr = (s_k - s_{k-1}) / S_de (clipped to [-1, 1] by the
@@ -140,25 +160,30 @@ class FuzzyCorrection:
                 "fis must give a higher output at err = -1 than at err = +1 (derr = 0), as the "
                 f"paper's table does; got y(-1, 0) = {yp[1]!r}, y(+1, 0) = {yp[2]!r}"
             )
-        self.n = 0
 
     def bind(self, n: int, dt: float) -> None:
         v = self._values
-        self.gain = joint_array("gain", v["gain"], n, allow_zero=True)
-        self.s_scale = joint_array("s_scale", v["s_scale"], n)
-        self.ds_scale = joint_array("ds_scale", v["ds_scale"], n)
-        self.u_scale = joint_array("u_scale", v["u_scale"], n)
+        gain = joint_array("gain", v["gain"], n, allow_zero=True)
+        s_scale = joint_array("s_scale", v["s_scale"], n)
+        ds_scale = joint_array("ds_scale", v["ds_scale"], n)
+        u_scale = joint_array("u_scale", v["u_scale"], n)
+        self._claim(n)
+        self.gain, self.s_scale, self.ds_scale, self.u_scale = gain, s_scale, ds_scale, u_scale
         self._inv_se = 1.0 / self.s_scale
         self._inv_sde = 1.0 / self.ds_scale
         self._k_over_w = self.gain * self.u_scale / self.w
         self._x = np.zeros((n, 2))
         self._y = np.zeros(n)
-        self.n = n
 
     def fuzzy(self, s, ds=None) -> np.ndarray:
         """fuzzy(s) (without K) for arrays s, ds of the bound length (new array; not hot path)."""
         s = np.asarray(s, dtype=np.float64)
         ds = np.zeros_like(s) if ds is None else np.asarray(ds, dtype=np.float64)
+        if not self.n or s.shape != (self.n,) or ds.shape != (self.n,):
+            raise ParameterError(
+                f"fuzzy: s and ds must have shape ({self.n},) (the bound joint count; bind(n, dt) "
+                f"first), got {s.shape} and {ds.shape}"
+            )
         x = np.ascontiguousarray(np.stack([s / self.s_scale, ds / self.ds_scale], axis=-1))
         y = np.zeros(len(s))
         self._ev(x, y)

@@ -33,7 +33,10 @@ ZERO_TOL = 1e-9
 
 
 def _samples(name: str, samples) -> np.ndarray:
-    a = np.asarray(samples, dtype=np.float64)
+    try:
+        a = np.asarray(samples, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"{name} must be numbers, got {type(samples).__name__}") from exc
     if a.ndim == 2:
         a = a[None]
     if a.ndim != 3 or a.shape[1] != a.shape[2] or a.shape[0] < 1 or a.shape[1] < 1:
@@ -45,26 +48,59 @@ def _samples(name: str, samples) -> np.ndarray:
     return a
 
 
+def _number(name: str, value, lo: float, hi: float) -> float:
+    """``value`` as float in [lo, hi), else a ParameterError naming it."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if not (lo <= v < hi):
+        raise ParameterError(f"{name} must be a number in [{lo}, {hi}), got {value!r}")
+    return v
+
+
 def _mbar_matrix(mbar, n: int) -> np.ndarray:
-    m = np.asarray(mbar, dtype=np.float64)
+    try:
+        m = np.asarray(mbar, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"mbar must be numbers [kg m^2], got {mbar!r}") from exc
     if m.ndim == 0:
         m = np.full(n, float(m))
     if m.shape == (n,):
         if not np.all(m > 0.0) or not np.all(np.isfinite(m)):
             raise ParameterError(f"mbar must be finite and > 0 for every joint, got {m.tolist()}")
         return np.diag(m)
-    if m.shape == (n, n) and np.all(np.isfinite(m)):
+    if m.shape == (n, n):
+        if not np.all(np.isfinite(m)):
+            raise ParameterError(f"mbar ({n}, {n}) must be finite, got {m.tolist()}")
         return m
     raise ParameterError(f"mbar must be a scalar or have shape ({n},) or ({n}, {n}), got {m.shape}")
 
 
+def _check_spd(mass: np.ndarray) -> np.ndarray:
+    """Mass matrices must be symmetric (to 1e-8 of their largest entry) and positive definite."""
+    scale = np.max(np.abs(mass), axis=(1, 2))
+    asym = np.max(np.abs(mass - np.swapaxes(mass, 1, 2)), axis=(1, 2))
+    for t in range(mass.shape[0]):
+        if not (scale[t] > 0.0 and asym[t] <= 1e-8 * scale[t]):
+            raise ParameterError(
+                f"M_samples[{t}] must be a symmetric mass matrix, got asymmetry {asym[t]:.3g} "
+                f"against largest entry {scale[t]:.3g} (a singular or non-mass matrix?)"
+            )
+        try:
+            np.linalg.cholesky(mass[t])
+        except np.linalg.LinAlgError:
+            raise ParameterError(
+                f"M_samples[{t}] is not positive definite (singular or indefinite mass matrix), "
+                f"eigenvalues {np.linalg.eigvalsh(mass[t]).tolist()}"
+            ) from None
+    return mass
+
+
 def _b_matrices(samples, kind: SampleKind) -> np.ndarray:
     if kind == "mass":
-        mass = _samples("M_samples", samples)
-        try:
-            return np.linalg.inv(mass)
-        except np.linalg.LinAlgError as exc:
-            raise ParameterError("M_samples contains a singular mass matrix") from exc
+        mass = _check_spd(_samples("M_samples", samples))
+        return np.linalg.inv(mass)
     if kind == "response":
         return _samples("A_samples", samples)
     raise ParameterError(f"kind must be 'mass' or 'response', got {kind!r}")
@@ -101,7 +137,10 @@ def _diag_of(samples, diag, kind: SampleKind, n: int) -> np.ndarray:
             raise ParameterError("diag is required for kind='response' (e.g. diag of M at start)")
         d = np.mean(np.diagonal(_samples("M_samples", samples), axis1=1, axis2=2), axis=0)
     else:
-        d = np.asarray(diag, dtype=np.float64)
+        try:
+            d = np.asarray(diag, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"diag must be {n} numbers [kg m^2], got {diag!r}") from exc
         if d.shape != (n,):
             raise ParameterError(f"diag must have shape ({n},), got {d.shape}")
     if not (np.all(d > 0.0) and np.all(np.isfinite(d))):
@@ -140,6 +179,7 @@ def max_alpha(
 
     The bound is strict: alpha_max itself gives rho = 1.
     """
+    zero_tol = _number("zero_tol", zero_tol, 0.0, 1.0)
     mu, _ = _mu(samples, diag, kind)
     return _alpha_bound(mu, zero_tol)
 
@@ -161,9 +201,8 @@ def recommend_mbar(
     Returns:
         (mbar (n,) [kg m^2], alpha, rho_max at that alpha over the samples).
     """
-    m = float(margin)
-    if not (0.0 <= m < 1.0):
-        raise ParameterError(f"margin must be in [0, 1), got {margin!r}")
+    m = _number("margin", margin, 0.0, 1.0)
+    zero_tol = _number("zero_tol", zero_tol, 0.0, 1.0)
     mu, d = _mu(samples, diag, kind)
     a_max = _alpha_bound(mu, zero_tol)
     if a_max <= 0.0:
