@@ -13,6 +13,7 @@ from tdcflc.fuzzy import (
     InputVariable,
     MamdaniFIS,
     OutputVariable,
+    Rule,
     make_mf,
     paper_fis,
     parse_rule,
@@ -73,6 +74,47 @@ def test_inputs_are_clipped_to_their_ranges():
     fis = paper_fis()
     assert fis.evaluate([5.0, -7.0]) == fis.evaluate([1.0, -1.0])
     assert isinstance(fis.evaluate([0.3, 0.1]), float)
+
+
+def test_clip_inputs_false_evaluates_the_raw_input():
+    """Unclipped, err = 5 is outside every err set (PB = trapmf [.5 .75 1 1] is 0 past 1), so no
+    rule fires and the output is MED's midpoint default 0.5; clipped it is err = 1 (PB)."""
+    raw = replace(paper_fis(), clip_inputs=False)
+    assert paper_fis().evaluate([5.0, 0.0]) == pytest.approx(0.25 / 3, abs=1e-15)  # PB,ZE -> VL
+    assert raw.evaluate([5.0, 0.0]) == 0.5
+    assert raw.evaluate([1.0, 0.0]) == paper_fis().evaluate([1.0, 0.0])
+    # derr = -3 is outside N = trapmf [-1 -1 -0.5 0] too: only the err clause is left, and
+    # with AND = min nothing fires
+    assert raw.evaluate([0.0, -3.0]) == 0.5
+
+
+@pytest.mark.parametrize(
+    ("build", "words"),
+    [
+        (lambda: make_mf("trimf", ("a", 0, 1)), "trimf parameters must be finite numbers"),
+        (lambda: make_mf("trapmf", "abcd"), "trapmf parameters must be finite numbers"),
+        (lambda: replace(paper_fis(), num_sample_points="x"), "num_sample_points"),
+        (lambda: replace(paper_fis(), num_sample_points=100.5), "num_sample_points"),
+        (lambda: replace(paper_fis(), output_tolerance="x"), "output_tolerance"),
+        (lambda: replace(paper_fis(), clip_inputs="no"), "clip_inputs must be True or False"),
+        (lambda: replace(paper_fis(), name="a'b"), "FIS name"),
+        (
+            lambda: InputVariable(name="x", range=(0, 1, 2), sets={"a": trimf(0, 0.5, 1)}),
+            "InputVariable 'x': range must be finite with lo < hi",
+        ),
+        (
+            lambda: OutputVariable(name="y", range=(0, 1), sets={"a": trimf(0, 1, 1)}, default="q"),
+            "output 'y': default",
+        ),
+        (lambda: Rule(antecedent=(1.5, 1), consequent=(1,)), "antecedent index must be an integer"),
+        (lambda: Rule(antecedent=3, consequent=(1,)), "antecedent must be a sequence"),
+        (lambda: Rule(antecedent=(1,), consequent=(1,), weight="w"), "weight must be in"),
+    ],
+)
+def test_non_numeric_parameters_raise_parameter_error(build, words):
+    with pytest.raises(ParameterError) as info:
+        build()
+    assert words in str(info.value)
 
 
 def test_no_rule_fired_gives_the_documented_default_never_nan():

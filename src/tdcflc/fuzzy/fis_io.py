@@ -27,9 +27,9 @@ Layout (MATLAB FIS structure, text form)::
 
 Numbers are written with Python's shortest round-trip representation, so ``read_fis(write_fis(f))``
 keeps every number. Strings may use single (MATLAB's default) or double quotes. What a ``.fis``
-file cannot hold is not written: the engine's ``sampling``,
-``clip_inputs`` and the outputs' no-rule ``default`` (MATLAB: range midpoint) are arguments of
-:func:`read_fis`. Lines starting with ``%`` or ``#`` are comments.
+file cannot hold is not written: the engine's ``sampling`` and ``clip_inputs`` are arguments of
+:func:`read_fis`; the outputs' no-rule ``default`` is not kept (a read FIS uses MATLAB's range
+midpoint). Lines starting with ``%`` or ``#`` are comments.
 """
 
 from __future__ import annotations

@@ -26,6 +26,7 @@ import numpy as np
 
 from tdcflc.errors import ParameterError, check_choice
 from tdcflc.fuzzy import kernel as K
+from tdcflc.fuzzy.membership import as_float, as_index
 from tdcflc.fuzzy.operators import (
     AGG_METHODS,
     AND_METHODS,
@@ -42,7 +43,7 @@ from tdcflc.fuzzy.operators import (
 )
 from tdcflc.fuzzy.packing import pack, with_scratch
 from tdcflc.fuzzy.rules import Rule, parse_rule
-from tdcflc.fuzzy.variables import InputVariable, OutputVariable
+from tdcflc.fuzzy.variables import InputVariable, OutputVariable, check_name
 
 #: ``ev(x, out)``: x (n, n_inputs) C-contiguous float64 -> out (n,) or (n, n_outputs), in place.
 Evaluator = Callable[[np.ndarray, np.ndarray], None]
@@ -61,7 +62,9 @@ class MamdaniFIS:
         sampling: ``"exact"`` (closed-form integration) or ``"matlab"`` (MATLAB's sampled
             defuzzification with ``num_sample_points`` samples of each output range).
         clip_inputs: Clip inputs to their ranges (default True). If False, the membership
-            functions are evaluated where the input is (shoulders then keep their end values).
+            functions are evaluated at the raw input with MATLAB's formulas: a shoulder set
+            that ends at the range edge (``trapmf [a b c c]``) is 0 beyond it, so an input
+            past the range may fire no rule and give the output's ``default``.
         output_tolerance: Membership error allowed when a smooth output set (gaussmf, gbellmf,
             sigmf) is replaced by its piecewise-linear interpolant in exact mode.
     """
@@ -102,14 +105,16 @@ class MamdaniFIS:
         check_choice("aggregation", self.aggregation, AGG_METHODS)
         check_choice("defuzzification", self.defuzzification, DEFUZZ_METHODS)
         check_choice("sampling", self.sampling, SAMPLINGS)
-        if int(self.num_sample_points) != self.num_sample_points or self.num_sample_points < 2:
+        if as_index("num_sample_points", self.num_sample_points) < 2:
             raise ParameterError(
                 f"num_sample_points must be an integer >= 2, got {self.num_sample_points!r}"
             )
-        if not (0.0 < float(self.output_tolerance) < 1.0):
-            raise ParameterError(
-                f"output_tolerance must be in (0, 1), got {self.output_tolerance!r}"
-            )
+        tol = as_float("output_tolerance", self.output_tolerance)
+        if not (0.0 < tol < 1.0):
+            raise ParameterError(f"output_tolerance must be in (0, 1), got {tol!r}")
+        if not isinstance(self.clip_inputs, bool | np.bool_):
+            raise ParameterError(f"clip_inputs must be True or False, got {self.clip_inputs!r}")
+        check_name("FIS", self.name)
         rules = []
         for r in self.rules:
             rule = parse_rule(r, inputs, outputs) if isinstance(r, str) else r

@@ -25,10 +25,35 @@ KIND_CODES: dict[str, int] = {"trimf": 0, "trapmf": 1, "gaussmf": 2, "gbellmf": 
 N_PARAMS: dict[str, int] = {"trimf": 3, "trapmf": 4, "gaussmf": 2, "gbellmf": 3, "sigmf": 2}
 
 
+def as_float(what: str, value) -> float:
+    """``value`` as a finite float, else a ParameterError that starts with ``what``."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if not math.isfinite(v):
+        raise ParameterError(f"{what} must be a finite number, got {value!r}")
+    return v
+
+
+def as_index(what: str, value) -> int:
+    """``value`` as an int if it is a whole number, else a ParameterError."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer | float | np.floating):
+        raise ParameterError(f"{what} must be an integer, got {value!r}")
+    if value != value or value in (float("inf"), float("-inf")) or int(value) != value:
+        raise ParameterError(f"{what} must be an integer, got {value!r}")
+    return int(value)
+
+
 def _finite(where: str, kind: str, params: tuple[float, ...]) -> tuple[float, ...]:
-    vals = tuple(float(p) for p in params)
+    try:
+        vals = tuple(float(p) for p in params)
+    except (TypeError, ValueError):
+        vals = (float("nan"),)
     if not all(math.isfinite(v) for v in vals):
-        raise ParameterError(f"{where}: {kind} parameters must be finite, got {list(params)}")
+        raise ParameterError(
+            f"{where}: {kind} parameters must be finite numbers, got {list(params)}"
+        )
     return vals
 
 
@@ -170,9 +195,13 @@ def make_mf(kind: str, params, *, where: str = "membership function") -> Members
             f"{where}: membership function type {kind!r} is unknown; valid: "
             + ", ".join(map(repr, _CLASSES))
         )
-    params = (
-        tuple(np.asarray(params, dtype=float).ravel()) if not isinstance(params, tuple) else params
-    )
+    if not isinstance(params, tuple):
+        try:
+            params = tuple(np.asarray(params, dtype=float).ravel())
+        except (TypeError, ValueError):
+            raise ParameterError(
+                f"{where}: {kind} parameters must be finite numbers, got {params!r}"
+            ) from None
     if len(params) != N_PARAMS[kind]:
         raise ParameterError(
             f"{where}: {kind} takes {N_PARAMS[kind]} parameters, got {len(params)}: {list(params)}"

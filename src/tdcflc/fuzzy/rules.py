@@ -21,12 +21,19 @@ from dataclasses import dataclass
 from typing import Literal
 
 from tdcflc.errors import LookupNameError, ParameterError
+from tdcflc.fuzzy.membership import as_index
 from tdcflc.fuzzy.variables import InputVariable, OutputVariable
 
 Connective = Literal["and", "or"]
 
 _TOKEN = re.compile(r"\s*(\(|\)|,|[^\s(),]+)")
 _KEYWORDS = {"if", "then", "is", "not", "and", "or", "with"}
+
+
+def _indices(what: str, values) -> tuple[int, ...]:
+    if isinstance(values, str) or not hasattr(values, "__iter__"):
+        raise ParameterError(f"rule {what} must be a sequence of set indices, got {values!r}")
+    return tuple(as_index(f"rule {what} index", v) for v in values)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -46,9 +53,16 @@ class Rule:
     connective: Connective = "and"
 
     def __post_init__(self) -> None:
-        w = float(self.weight)
+        try:
+            w = float(self.weight)
+        except (TypeError, ValueError):
+            w = float("nan")
         if not (math.isfinite(w) and 0.0 <= w <= 1.0):
             raise ParameterError(f"rule weight must be in [0, 1], got {self.weight!r}")
+        antecedent = _indices("antecedent", self.antecedent)
+        consequent = _indices("consequent", self.consequent)
+        object.__setattr__(self, "antecedent", antecedent)
+        object.__setattr__(self, "consequent", consequent)
         if self.connective not in ("and", "or"):
             raise ParameterError(f"rule connective must be 'and' or 'or', got {self.connective!r}")
         if not any(self.antecedent):
@@ -60,8 +74,6 @@ class Rule:
                 f"negated consequents are not supported, got consequent {self.consequent}"
             )
         object.__setattr__(self, "weight", w)
-        object.__setattr__(self, "antecedent", tuple(int(a) for a in self.antecedent))
-        object.__setattr__(self, "consequent", tuple(int(c) for c in self.consequent))
 
     def check(self, inputs: tuple[InputVariable, ...], outputs: tuple[OutputVariable, ...]) -> None:
         """Check the indices against the variables (raises ParameterError)."""

@@ -7,12 +7,13 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from tdcflc.errors import LookupNameError, ParameterError
-from tdcflc.fuzzy.membership import MembershipFunction, make_mf
+from tdcflc.fuzzy.membership import MembershipFunction, as_float, make_mf
 
 SetsLike = Mapping[str, MembershipFunction] | Iterable[tuple[str, MembershipFunction]]
 
 
-def _check_name(what: str, name: str) -> str:
+def check_name(what: str, name: str) -> str:
+    """``name`` if it is a non-empty string that a ``.fis`` file can hold, else ParameterError."""
     bad = not isinstance(name, str) or not name or name != name.strip()
     if bad or "'" in name or "\n" in name:
         raise ParameterError(
@@ -38,8 +39,11 @@ class Variable:
 
     def __init__(self, *, name: str, range: tuple[float, float], sets: SetsLike) -> None:
         kind = type(self).__name__
-        _check_name(kind, name)
-        lo, hi = (float(v) for v in range)
+        check_name(kind, name)
+        try:
+            lo, hi = (float(v) for v in range)
+        except (TypeError, ValueError):
+            lo = hi = float("nan")
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ParameterError(f"{kind} {name!r}: range must be finite with lo < hi, got {range}")
         items = list(sets.items()) if isinstance(sets, Mapping) else list(sets)
@@ -48,7 +52,7 @@ class Variable:
         seen: set[str] = set()
         clean = []
         for set_name, mf in items:
-            _check_name(f"{kind} {name!r} set", set_name)
+            check_name(f"{kind} {name!r} set", set_name)
             if set_name in seen:
                 raise ParameterError(f"{kind} {name!r}: set name {set_name!r} appears twice")
             seen.add(set_name)
@@ -107,11 +111,9 @@ class OutputVariable(Variable):
         default: float | None = None,
     ) -> None:
         super().__init__(name=name, range=range, sets=sets)
-        if default is not None and not math.isfinite(float(default)):
-            raise ParameterError(
-                f"output {name!r}: default must be finite or None, got {default!r}"
-            )
-        object.__setattr__(self, "default", None if default is None else float(default))
+        if default is not None:
+            default = as_float(f"output {name!r}: default (None or a number)", default)
+        object.__setattr__(self, "default", default)
 
     @property
     def default_value(self) -> float:
