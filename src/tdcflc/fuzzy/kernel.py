@@ -83,6 +83,21 @@ def _mf(kind, p0, p1, p2, p3, x):
     return 1.0 / (1.0 + math.exp(-p0 * (x - p1)))
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _imp_agg(f, a, mu, imp, agg):
+    """Aggregate f with one rule's implied degree: implication (min | prod) of its strength a
+    and the set's membership mu, then aggregation (max | sum | probor) into f."""
+    v = (a if a < mu else mu) if imp == IMP_MIN else a * mu
+    if agg == AGG_MAX:
+        if v > f:
+            f = v
+    elif agg == AGG_SUM:
+        f += v
+    else:
+        f = f + v - f * v
+    return f
+
+
 @numba.njit(cache=True, error_model="numpy")
 def _agg_at(t, seg, o_nsets, segval0, fd, work, w_alpha, w_cset, w_act, n_act, imp, agg):
     """Aggregated membership at parameter t in [0, 1] of a segment."""
@@ -94,18 +109,7 @@ def _agg_at(t, seg, o_nsets, segval0, fd, work, w_alpha, w_cset, w_act, n_act, i
         vl = fd[base]
         vr = fd[base + 1]
         mu = vl + (vr - vl) * t
-        a = work[w_alpha + c]
-        if imp == IMP_MIN:
-            v = a if a < mu else mu
-        else:
-            v = a * mu
-        if agg == AGG_MAX:
-            if v > f:
-                f = v
-        elif agg == AGG_SUM:
-            f += v
-        else:
-            f = f + v - f * v
+        f = _imp_agg(f, work[w_alpha + c], mu, imp, agg)
     return f
 
 
@@ -169,14 +173,7 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
                 if a <= 0.0:
                     continue
                 mu = fd[sbase + ns + j * o_nsets + int(work[w_cset + q])]
-                w = (a if a < mu else mu) if imp == IMP_MIN else a * mu
-                if agg == AGG_MAX:
-                    if w > v:
-                        v = w
-                elif agg == AGG_SUM:
-                    v += w
-                else:
-                    v = v + w - v * w
+                v = _imp_agg(v, a, mu, imp, agg)
             work[w_samp + j] = v
             if v > fmax:
                 fmax = v
