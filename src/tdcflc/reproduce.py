@@ -79,6 +79,8 @@ class ReproduceOptions:
 class _Log:
     def __init__(self, progress: bool) -> None:
         self.messages: list[str] = []
+        self.failed: list[str] = []
+        """Stages that raised (a bug or a broken environment, not a part not built yet)."""
         self.progress = progress
 
     def __call__(self, msg: str) -> None:
@@ -97,6 +99,7 @@ def _stage(log: _Log, what: str, fn: Callable[[], object]):
         log(f"{what}: rendering unavailable: {exc}")
     except Exception as exc:  # report, keep going: the command always completes
         tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        log.failed.append(what)
         log(f"{what}: failed: {tb}")
     return None
 
@@ -272,6 +275,7 @@ def _ankle_figures(run, p: ex.Prepared, seed: int, figures: dict, log: _Log) -> 
             F.response_figure(paper.t_s, paper.q_ref[:, i], paper.q[:, i], f"TDC, M-bar = 1{why}"),
         )
     except Exception as exc:  # the figure is an extra; say why it is missing
+        log.failed.append("mbar_paper_response_tdc")
         log(f"mbar_paper_response_tdc: failed: {exc}")
 
 
@@ -379,7 +383,11 @@ def _deviations_text() -> str | None:
 
 # --------------------------------------------------------------------------- main job
 def reproduce(opts: ReproduceOptions) -> Path:
-    """Run everything and return the completed run folder."""
+    """Run everything and return the completed run folder.
+
+    A stage that raises is recorded in results.json ``failed_stages`` (and ``messages``) and the
+    job goes on; ``tdcflc reproduce`` then exits with 4, so a broken stage never passes for done.
+    """
     from tdcflc.report.rundir import RunDir
 
     t_start = time.perf_counter()
@@ -426,6 +434,7 @@ def reproduce(opts: ReproduceOptions) -> Path:
             "quick": opts.quick,
             "wall_time_s": math.nan,
             "messages": log.messages,
+            "failed_stages": log.failed,
             "figures": dict(figures),
             "experiments": experiments,
             "paper_comparison": _paper_comparison(experiments),

@@ -16,6 +16,10 @@ def test_reproduce_quick_end_to_end_and_refuses_to_overwrite(tmp_path, capsys):
     assert res["schema"] == "tdcflc.results/1" and res["quick"] is True
     for key in ("tdcflc_version", "created_utc", "command", "wall_time_s", "messages", "figures"):
         assert key in res
+    from tdcflc.report.schema import problems
+
+    assert problems(res) == []  # the results.json contract the report reads
+    assert res["failed_stages"] == [], res["messages"]
     ankle = res["experiments"]["paper-ankle"]
     assert ankle["seeds"] == [0, 1]
     assert set(ankle["settings"]) == {"mbar-model", "mbar-paper", "mbar-model-limit2.5"}
@@ -60,3 +64,21 @@ def test_paper_ratio_only_over_the_same_complete_seeds():
     part = comparison(3)
     assert part["ratio"] is None and part["tv_ratio"] is None
     assert part["all_runs_complete"] is False
+
+
+def test_a_stage_that_raises_is_recorded_and_the_command_exits_4(tmp_path, monkeypatch, capsys):
+    from tdcflc.sim import experiments as ex
+
+    def broken(name, quick=False):
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(ex, "prepare", broken)
+    monkeypatch.setattr("tdcflc.reproduce._fis_figures", lambda run, figures, log: None)
+    out = tmp_path / "run"
+    args = ["reproduce", "--quick", "--out", str(out), "--no-progress", "--no-render"]
+    assert main(args) == 4
+    assert "paper-ankle: set-up" in capsys.readouterr().err
+    res = json.loads((out / "results.json").read_text())
+    assert res["failed_stages"] == ["paper-ankle: set-up", "whole-body: set-up"]
+    assert any("boom" in m for m in res["messages"]) and res["experiments"] == {}
+    assert (out / "report.md").exists()

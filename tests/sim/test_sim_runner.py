@@ -149,6 +149,37 @@ def test_fall_is_detected_with_when_and_why():
     assert r.failure.time_s == pytest.approx(math.sqrt(2 * 0.15 / 9.81), abs=0.003)
 
 
+def test_tilt_is_detected_as_a_fall_when_the_base_leans_past_30_deg():
+    """Spun at 10 rad/s about x (a principal axis; no contact, so no torque on the free body)
+    the base leans 30 deg at t = (pi / 6) / 10 = 0.052 s, long before it drops to 70 %."""
+    model = drop_model()
+    qvel = np.zeros(model.nv)
+    qvel[3] = 10.0  # free joint: angular velocity [rad/s] in the body frame
+    r = simulate(
+        model, sine_reference(("hinge",), duration_s=1.0, amp=0.0),
+        [ControlGroup(joints=("hinge",), controller=Zero(1))],
+        rng=np.random.default_rng(0), options=SimOptions(foot_geoms=None), initial_qvel=qvel,
+    )  # fmt: skip
+    assert r.status == "fell" and r.failure.joint == "base" and "tilt" in r.failure.reason
+    assert r.failure.time_s == pytest.approx(math.pi / 6 / 10.0, abs=0.002)
+
+
+def test_non_finite_torque_is_reported_as_diverged_at_its_tick():
+    class NaNAt(Zero):
+        def torque(self, q, qd, q_ref, qd_ref, qdd_ref, tau_applied=None):
+            self.k = getattr(self, "k", -1) + 1
+            self._o[:] = np.nan if self.k == 40 else 0.0
+            return self._o
+
+    model = arm_model()
+    r = simulate(
+        model, sine_reference(JOINTS, duration_s=0.2, amp=0.0),
+        [ControlGroup(joints=JOINTS, controller=NaNAt(2))], rng=np.random.default_rng(0),
+    )  # fmt: skip
+    assert r.status == "diverged" and "non-finite" in r.failure.reason
+    assert r.failure.time_s == pytest.approx(0.040) and r.failure.joint == "shoulder"
+
+
 def test_support_change_restarts_s():
     model = arm_model()
     ref = sine_reference(JOINTS, duration_s=0.3)
@@ -185,6 +216,15 @@ def test_bad_input_is_refused_before_running():
                  dt=1e-3))], rng=rng)  # fmt: skip
     with pytest.raises(ParameterError, match="shape"):
         Reference(t_s=ref.t_s, joint_names=JOINTS, q=ref.q[:, :1], qd=ref.qd, qdd=ref.qdd)
+    nan_q = ref.q.copy()
+    nan_q[5, 1] = np.nan
+    with pytest.raises(ParameterError, match="reference q holds non-finite"):
+        Reference(t_s=ref.t_s, joint_names=JOINTS, q=nan_q, qd=ref.qd, qdd=ref.qdd)
+    with pytest.raises(ParameterError, match="support labels"):
+        Reference(t_s=ref.t_s, joint_names=JOINTS, q=ref.q, qd=ref.qd, qdd=ref.qdd,
+                  support=np.array(["left"] * (ref.t_s.size - 1) + ["both"]))  # fmt: skip
+    with pytest.raises(ParameterError, match=r"initial_qpos .* shape \(2,\)"):
+        simulate(model, ref, grp, rng=rng, initial_qpos=np.zeros(3))
 
 
 def test_metrics_against_hand_values():

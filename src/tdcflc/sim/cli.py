@@ -80,6 +80,13 @@ def _reproduce(args) -> int:
     )
     path = reproduce(opts)
     print(path)
+    failed = json.loads((path / "results.json").read_text(encoding="utf-8"))["failed_stages"]
+    if failed:
+        print(
+            f"tdcflc reproduce: stages failed: {', '.join(failed)} (results.json messages)",
+            file=sys.stderr,
+        )
+        return 4
     return 0
 
 

@@ -59,8 +59,21 @@ class Reference:
                 raise ParameterError(
                     f"reference {name} must have shape (T, n) = ({t.size}, {n}), got {a.shape}"
                 )
+            if not np.all(np.isfinite(a)):
+                raise ParameterError(f"reference {name} holds non-finite values (NaN or inf)")
+        if not np.all(np.isfinite(t)):
+            raise ParameterError("reference t_s holds non-finite values (NaN or inf)")
         if t.size > 1 and np.any(np.diff(t) <= 0):
             raise ParameterError("reference t_s must be strictly increasing")
+        if self.support is not None:
+            sup = np.asarray(self.support)
+            if sup.shape != t.shape:
+                raise ParameterError(f"support must have shape {t.shape}, got {sup.shape}")
+            bad = sorted(set(map(str, np.unique(sup))) - set(SUPPORT_CODES))
+            if bad:
+                raise ParameterError(
+                    f"support labels {bad} are unknown; valid: {', '.join(SUPPORT_CODES)}"
+                )
 
     @classmethod
     def from_trajectory(cls, traj) -> Reference:
@@ -154,6 +167,7 @@ class SimOptions:
         check_positive("control_dt_s", self.control_dt_s)
         if self.duration_s is not None:
             check_positive("duration_s", self.duration_s)
+        check_positive("contact_threshold_n", self.contact_threshold_n, allow_zero=True)
         if int(self.contact_log_every) < 1:
             raise ParameterError(f"contact_log_every must be >= 1, got {self.contact_log_every!r}")
 
@@ -589,6 +603,16 @@ def simulate(
     table = build_table(
         [disturbances.get(n, JointDisturbance()) for n in names], dt_s=dt, n_steps=n_steps, rng=rng
     )
+
+    for label, x, size in (
+        ("initial_qpos", initial_qpos, model.nq),
+        ("initial_qvel", initial_qvel, model.nv),
+    ):
+        if x is not None and (np.shape(x) != (size,) or not np.all(np.isfinite(x))):
+            raise ParameterError(
+                f"{label} must be a finite array of shape ({size},) for this model, "
+                f"got shape {np.shape(x)}"
+            )
 
     # ---- initial state
     data = mujoco.MjData(model)
