@@ -124,6 +124,18 @@ def _add_cross(p0, p1, q0, q1, work, w_cand, nc):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
+def _sort_candidates(work, w_cand, nc):
+    """Insertion sort of the nc break parameters at work[w_cand:] (nc is small)."""
+    for i in range(1, nc):
+        v = work[w_cand + i]
+        j = i - 1
+        while j >= 0 and work[w_cand + j] > v:
+            work[w_cand + j + 1] = work[w_cand + j]
+            j -= 1
+        work[w_cand + j + 1] = v
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire, nf):
     """Defuzzified value of output ``o`` given the ``nf`` fired rules (index, strength) at
     work[w_fire:]."""
@@ -301,13 +313,7 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
             nc = _add_cross(vl1, vl1 + dv1, vl2, vl2 + dv2, work, w_cand, nc)
             nc = _add_cross(vl1, vl1 + dv1, a2, a2, work, w_cand, nc)
             nc = _add_cross(a1, a1, vl2, vl2 + dv2, work, w_cand, nc)
-            for i in range(1, nc):
-                v = work[w_cand + i]
-                j = i - 1
-                while j >= 0 and work[w_cand + j] > v:
-                    work[w_cand + j + 1] = work[w_cand + j]
-                    j -= 1
-                work[w_cand + j + 1] = v
+            _sort_candidates(work, w_cand, nc)
             ta = 0.0
             m1 = vl1
             m2 = vl2
@@ -353,14 +359,7 @@ def _output(o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_
                         nc = _add_cross(a, a, wl, wr, work, w_cand, nc)
                     else:
                         nc = _add_cross(a * vl, a * vr, e * wl, e * wr, work, w_cand, nc)
-        # insertion sort of the candidates
-        for i in range(1, nc):
-            v = work[w_cand + i]
-            j = i - 1
-            while j >= 0 and work[w_cand + j] > v:
-                work[w_cand + j + 1] = work[w_cand + j]
-                j -= 1
-            work[w_cand + j + 1] = v
+        _sort_candidates(work, w_cand, nc)
         ta = work[w_cand + 0]
         fa = _agg_at(ta, s, o_nsets, segval0, fd, work, w_alpha, w_cset, w_act, n_act, imp, agg)
         for i in range(1, nc):
