@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from tdcflc.sim import experiments as ex
-from tdcflc.sim.runner import SimOptions
+from tdcflc.sim.runner import SimOptions, _actuator_of
 
 
 def bare_loop(model, qpos0, qvel0, tau, qfrc, dofs) -> float:
@@ -87,10 +87,7 @@ def main() -> None:
     ex.run_case(prep, "mbar-model", "tdc-flc", 0)  # compile / warm up
     ref = ex.run_case(prep, "mbar-model", "tdc", 0)
     dofs = [int(model.jnt_dofadr[model.joint(j).id]) for j in ref.joint_names]
-    acts = [
-        next(a for a in range(model.nu) if model.actuator_trnid[a, 0] == model.joint(j).id)
-        for j in ref.joint_names
-    ]
+    acts = [_actuator_of(model, model.joint(j).id, j) for j in ref.joint_names]
     tau = np.zeros((ref.n_done, model.nu))
     tau[:, acts] = ref.tau_cmd
     bare, tdc, flc, status = [], [], [], set()

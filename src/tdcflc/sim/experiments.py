@@ -25,7 +25,15 @@ import numpy as np
 from tdcflc.errors import ParameterError, SimulationError, check_choice
 from tdcflc.robot.joints import JOINT_NAMES
 from tdcflc.sim.disturbances import PAPER_DISTURBANCE, JointDisturbance
-from tdcflc.sim.runner import ControlGroup, Reference, SimOptions, SimResult, simulate
+from tdcflc.sim.runner import (
+    ControlGroup,
+    Reference,
+    SimOptions,
+    SimResult,
+    _actuator_of,
+    _joint_id,
+    simulate,
+)
 from tdcflc.sim.servo import PDServo, ServoGains
 
 CONTROLLERS: tuple[str, ...] = ("pd", "tdc", "tdc-ivf", "tdc-tsm", "tdc-flc", "tdc-flc-paper")
@@ -271,18 +279,16 @@ def _robot_params(preset: ExperimentPreset):
 
 def _set_limit(model: mujoco.MjModel, joints, limit_nm: float | None) -> None:
     for j in joints:
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)
-        for a in range(model.nu):
-            if int(model.actuator_trnid[a, 0]) != jid:
-                continue
-            if limit_nm is None:
-                model.actuator_ctrllimited[a] = 0
-                model.actuator_forcelimited[a] = 0
-            else:
-                model.actuator_ctrllimited[a] = 1
-                model.actuator_forcelimited[a] = 1
-                model.actuator_ctrlrange[a] = (-limit_nm, limit_nm)
-                model.actuator_forcerange[a] = (-limit_nm, limit_nm)
+        jid = _joint_id(model, j)
+        a = _actuator_of(model, jid, j)  # the runner's look-up: the actuator it drives
+        if limit_nm is None:
+            model.actuator_ctrllimited[a] = 0
+            model.actuator_forcelimited[a] = 0
+        else:
+            model.actuator_ctrllimited[a] = 1
+            model.actuator_forcelimited[a] = 1
+            model.actuator_ctrlrange[a] = (-limit_nm, limit_nm)
+            model.actuator_forcerange[a] = (-limit_nm, limit_nm)
         model.jnt_actfrclimited[jid] = 0
 
 
