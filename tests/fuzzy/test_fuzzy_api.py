@@ -248,3 +248,18 @@ def test_package_docstring_example_runs():
 
     result = doctest.testmod(tdcflc.fuzzy, verbose=False)
     assert result.attempted >= 2 and result.failed == 0
+
+
+def test_figure_parameters_are_checked_before_drawing(tmp_path):
+    from tdcflc.report.fis_plots import sign_condition_figure, surface_grid, write_fis_figures
+
+    with pytest.raises(ParameterError, match=r"n \(grid points per axis\) must be an integer >= 2"):
+        surface_grid(paper_fis(), n=1)
+    with pytest.raises(ParameterError, match=r"n \(points along err\)"):
+        sign_condition_figure(paper_fis(), n=2.5)
+    with pytest.raises(ParameterError, match="dpi"):
+        write_fis_figures(paper_fis(), tmp_path, dpi=0)
+    assert not list(tmp_path.iterdir())
+    A, _, Z = surface_grid(paper_fis(), n=3)  # the corners and centre of the err-derr square
+    np.testing.assert_array_equal(A[0], [-1.0, 0.0, 1.0])
+    assert Z[1, 1] == paper_fis().evaluate([0.0, 0.0]) == 0.5

@@ -17,6 +17,12 @@ from tdcflc.errors import ParameterError
 from tdcflc.fuzzy.mamdani import MamdaniFIS
 
 
+def _check_count(name: str, value, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise ParameterError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
 def _save(fig: Figure, path: Path, dpi: int) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     FigureCanvasAgg(fig)
@@ -63,6 +69,7 @@ def surface_grid(
     """The output over an n x n grid of two inputs (the others at their range midpoints)."""
     if fis.n_inputs < 2:
         raise ParameterError(f"a control surface needs 2 inputs; {fis.name!r} has {fis.n_inputs}")
+    n = _check_count("n (grid points per axis)", n, 2)
     i, j = inputs
     if not (0 <= i < fis.n_inputs and 0 <= j < fis.n_inputs and i != j):
         raise ParameterError(f"inputs must be two different indices < {fis.n_inputs}, got {inputs}")
@@ -105,6 +112,7 @@ def sign_condition_figure(
         raise ParameterError(
             f"the sign-condition figure needs 2 inputs; {fis.name!r} has {fis.n_inputs}"
         )
+    n = _check_count("n (points along err)", n, 2)
     e = np.linspace(*fis.inputs[0].range, n)
     y0 = float(np.atleast_1d(fis.evaluate([0.0, 0.0]))[0])
     fig = Figure(figsize=(6.4, 3.6), layout="constrained")
@@ -130,6 +138,7 @@ def write_fis_figures(
 ) -> list[Path]:
     """Write ``<prefix>_membership.png``, and for >= 2 inputs ``<prefix>_surface.png``; for
     exactly 2 inputs also ``<prefix>_sign.png`` (:func:`sign_condition_figure`)."""
+    dpi = _check_count("dpi", dpi, 10)
     out_dir = Path(out_dir)
     prefix = prefix or fis.name
     paths = [_save(membership_figure(fis), out_dir / f"{prefix}_membership.png", dpi)]
