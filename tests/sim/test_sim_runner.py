@@ -223,6 +223,9 @@ def test_bad_input_is_refused_before_running():
     with pytest.raises(ParameterError, match="support labels"):
         Reference(t_s=ref.t_s, joint_names=JOINTS, q=ref.q, qd=ref.qd, qdd=ref.qdd,
                   support=np.array(["left"] * (ref.t_s.size - 1) + ["both"]))  # fmt: skip
+    with pytest.raises(ParameterError, match="lacks s, last_correction"):
+        simulate(model, ref, [ControlGroup(joints=JOINTS, controller=object.__new__(StandinTDC))],
+                 rng=rng)  # fmt: skip
     with pytest.raises(ParameterError, match=r"initial_qpos .* shape \(2,\)"):
         simulate(model, ref, grp, rng=rng, initial_qpos=np.zeros(3))
 

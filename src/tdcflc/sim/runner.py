@@ -556,6 +556,15 @@ def simulate(
     for g in groups:
         if len(g.joints) == 0:
             raise ParameterError(f"control group {g.label or g} has no joints")
+        missing = [
+            a for a in ("reset", "torque", "s", "last_correction") if not hasattr(g.controller, a)
+        ]
+        if missing:
+            raise ParameterError(
+                f"controller of group {g.label!r} ({type(g.controller).__name__}) lacks "
+                f"{', '.join(missing)}; a controller needs reset(q, qd, tau), torque(q, qd, "
+                "q_ref, qd_ref, qdd_ref, tau_applied), s and last_correction (tdcflc.control)"
+            )
         n_ctrl = getattr(g.controller, "n", len(g.joints))
         if n_ctrl != len(g.joints):
             raise ParameterError(
