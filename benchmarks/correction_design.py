@@ -4,7 +4,7 @@ Runs :func:`tdcflc.sim.tuning.tune` (coarse-to-fine log search, docs/sim.md) on 
 seeds 1000-1004, writes the whole record to ``benchmarks/correction_design.json`` and the
 section ``correction_design`` of RESULTS.md. About 5-10 min on the 2-core machine.
 
-    python benchmarks/correction_design.py [--jobs 2] [--no-write]
+    python benchmarks/correction_design.py [--jobs 2] [--no-write]   # --no-write: print only
     python benchmarks/correction_design.py --frontier   # the section correction_frontier
 
 ``--frontier`` measures why the design lands where it does: for each S_e of the coarse axis (and
@@ -16,7 +16,6 @@ IVF (Gamma) and TSM (K_t at the chosen a). Training seeds only. About 2-4 min.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import time
 from pathlib import Path
@@ -170,10 +169,13 @@ def main() -> None:
             )
     text = "\n".join(body)
     print(text)
-    out = Path(__file__).with_name("correction_design.json")
-    out.write_text(json.dumps(res, indent=1, default=float) + "\n")
-    if not args.no_write:
+    if not args.no_write:  # --no-write leaves the recorded design (and RESULTS.md) untouched
         from _results import write_section
+        from tdcflc.report.rundir import atomic_open, to_json_text
+
+        # strict JSON (NaN -> null), replaced in one step: never a half-written record
+        with atomic_open(Path(__file__).with_name("correction_design.json"), "w") as f:
+            f.write(to_json_text(res))
 
         write_section(
             "correction_design", "Correction design on paper-ankle (tdcflc.sim.tuning)", text
