@@ -181,6 +181,13 @@ BAD = [
     (lambda: JointPlant(inertia=0.0), "inertia"),
     (lambda: JointPlant(inertia=1.0, substeps=0), "substeps"),
     (lambda: JointPlant(inertia=1.0, noise_ts=0.0), "noise_ts"),
+    # non-numbers are ParameterErrors too (not a bare ValueError from float())
+    (lambda: TDC(0.05, 100, 20, 1e-3, accel_filter_hz="fast"), "accel_filter_hz"),
+    (lambda: TDC(0.05, 100, 20, 1e-3, leak_hz="x"), "leak_hz"),
+    (lambda: CorrectionDesign(ivf_gain="x"), "ivf_gain"),
+    (lambda: JointPlant(inertia="x"), "inertia"),
+    (lambda: JointPlant(inertia=1.0, spring_ref=float("nan")), "spring_ref"),
+    (lambda: make_controller("pd", 2, mbar=0.1, dt=1e-3, pd_gains=5.0), "pd_gains"),
 ]
 
 
@@ -229,3 +236,19 @@ def test_computed_torque_scalar_equals_vector():
     out = _drive(a, 9)
     assert np.all(np.isfinite(out))
     np.testing.assert_array_equal(out, _drive(b, 9))
+
+
+def test_bad_run_inputs_raise_before_running():
+    ctrl = make_controller("tdc", 1, mbar=0.05, dt=1e-3)
+    ref = ankle_like_reference(0.1)
+    for kw, match in (
+        ({"q0": float("nan")}, "q0"),
+        ({"divergence_rad": "x"}, "divergence_rad"),
+        ({"torque_limit": -1.0}, "torque_limit"),
+    ):
+        with pytest.raises(ParameterError, match=match):
+            simulate(paper_ankle(0.05), ctrl, ref, rng=np.random.default_rng(0), **kw)
+    ct = ComputedTorque(1.0, 1.0, lambda q, qd: (np.eye(2), np.zeros(2)), n=1)
+    z = np.zeros(1)
+    with pytest.raises(ParameterError, match=r"dynamics\(q, qd\) must return"):
+        ct.torque(z, z, z, z, z)

@@ -15,6 +15,7 @@ the next call overwrites: copy it if you keep it.
 
 from __future__ import annotations
 
+import math
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -115,6 +116,20 @@ def state_array(name: str, value: np.ndarray | float | None, n: int, *, default:
     if not np.all(np.isfinite(a)):
         raise ParameterError(f"{name} must be finite, got {a.tolist()}")
     return a
+
+
+def check_scalar(name: str, value, *, sign: str = "> 0") -> float:
+    """``value`` as a finite float; ``sign`` "> 0", ">= 0" or "any". A non-number, NaN, inf or a
+    value of the wrong sign raises ParameterError naming ``name``, the value and the valid range."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = float("nan")
+    ok = math.isfinite(v) and (sign == "any" or (v > 0.0 if sign == "> 0" else v >= 0.0))
+    if not ok:
+        valid = "a finite number" if sign == "any" else f"finite and {sign}"
+        raise ParameterError(f"{name} must be {valid}, got {value!r}")
+    return v
 
 
 def check_dt(dt: float) -> float:

@@ -46,6 +46,11 @@ class ComputedTorque(GainController):
         if any(np.shape(a) != (n,) for a in arrays):
             raise shape_error(n, arrays, ("q", "qd", "q_ref", "qd_ref", "qdd_ref"))
         mass, bias = self.dynamics(q, qd)
+        if np.shape(mass) != (n, n) or np.shape(bias) != (n,):
+            raise ParameterError(
+                f"dynamics(q, qd) must return (M of shape ({n}, {n}), bias of shape ({n},)), "
+                f"got shapes {np.shape(mass)} and {np.shape(bias)}"
+            )
         u, v = self._u, self._v
         np.subtract(q_ref, q, out=u)
         u *= self.kp

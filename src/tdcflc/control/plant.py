@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from tdcflc.control.base import check_dt
-from tdcflc.errors import ParameterError, check_positive
+from tdcflc.control.base import check_dt, check_scalar
+from tdcflc.errors import ParameterError
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -58,17 +58,14 @@ class JointPlant:
     substeps: int = 20
 
     def __post_init__(self) -> None:
-        check_positive("inertia", self.inertia)
+        check_scalar("inertia", self.inertia)
         for name in ("spring", "damper", "coulomb", "viscous", "coulomb_smoothing_rad_s"):
-            check_positive(name, getattr(self, name), allow_zero=True)
-        check_positive("noise_power", self.noise_power, allow_zero=True)
-        check_positive("noise_ts", self.noise_ts)
-        check_positive("step_time_s", self.step_time_s, allow_zero=True)
-        if not (math.isfinite(float(self.spring_ref)) and math.isfinite(float(self.step_torque))):
-            raise ParameterError(
-                f"spring_ref and step_torque must be finite, got {self.spring_ref!r}, "
-                f"{self.step_torque!r}"
-            )
+            check_scalar(name, getattr(self, name), sign=">= 0")
+        check_scalar("noise_power", self.noise_power, sign=">= 0")
+        check_scalar("noise_ts", self.noise_ts)
+        check_scalar("step_time_s", self.step_time_s, sign=">= 0")
+        check_scalar("spring_ref", self.spring_ref, sign="any")
+        check_scalar("step_torque", self.step_torque, sign="any")
         if (
             isinstance(self.substeps, bool)
             or not isinstance(self.substeps, int)
@@ -172,7 +169,7 @@ def ankle_like_reference(
     i.e. 0.26 rad of travel per step, with four velocity reversals per step (the Coulomb pulses
     of reference/tdc-literature.md 4.1). Analytic velocity and acceleration.
     """
-    check_positive("duration", duration)
+    check_scalar("duration", duration)
     dt = check_dt(dt)
     t = np.arange(round(duration / dt) + 1) * dt
     w = 2.0 * np.pi / 2.0
@@ -263,8 +260,10 @@ def simulate(
     for name in ("q", "qd", "qdd"):
         if np.shape(getattr(reference, name)) != t.shape:
             raise ParameterError(f"reference.{name} must have shape {t.shape}")
-    lim = math.inf if torque_limit is None else check_positive("torque_limit", torque_limit)
-    check_positive("divergence_rad", divergence_rad)
+    lim = math.inf if torque_limit is None else check_scalar("torque_limit", torque_limit)
+    check_scalar("divergence_rad", divergence_rad)
+    q0 = None if q0 is None else check_scalar("q0 [rad]", q0, sign="any")
+    qd0 = None if qd0 is None else check_scalar("qd0 [rad/s]", qd0, sign="any")
     n_t = len(t)
     duration = float(t[-1] - t[0]) + dt
     n_noise = math.ceil(duration / plant.noise_ts) + 2
@@ -273,8 +272,8 @@ def simulate(
     p = plant._params()
     x = np.array(
         [
-            reference.q[0] if q0 is None else float(q0),
-            reference.qd[0] if qd0 is None else float(qd0),
+            reference.q[0] if q0 is None else q0,
+            reference.qd[0] if qd0 is None else qd0,
         ]
     )
     out = {k: np.zeros(n_t) for k in ("q", "qd", "tc", "ta", "d", "s", "c")}

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tdcflc.control.base import check_count, joint_array
+from tdcflc.control.base import check_count, check_scalar, joint_array
 from tdcflc.control.corrections import (
     FuzzyCorrection,
     LinearCorrection,
@@ -32,7 +32,7 @@ from tdcflc.control.corrections import (
 )
 from tdcflc.control.pd import PD
 from tdcflc.control.tdc import TDC, AccelEstimate
-from tdcflc.errors import ParameterError, check_choice, check_positive
+from tdcflc.errors import ParameterError, check_choice
 
 CONTROLLER_NAMES: tuple[str, ...] = ("pd", "tdc", "tdc-ivf", "tdc-tsm", "tdc-flc", "tdc-flc-paper")
 
@@ -67,9 +67,9 @@ class CorrectionDesign:
 
     def __post_init__(self) -> None:
         for name in ("ivf_gain", "tsm_gain", "flc_gain"):
-            check_positive(name, getattr(self, name), allow_zero=True)
+            check_scalar(name, getattr(self, name), sign=">= 0")
         for name in ("tsm_power", "flc_s_scale", "flc_ds_scale", "flc_u_scale"):
-            check_positive(name, getattr(self, name))
+            check_scalar(name, getattr(self, name))
         if self.tsm_power >= 1.0:
             raise ParameterError(f"tsm_power must be in (0, 1), got {self.tsm_power!r}")
 
@@ -133,7 +133,7 @@ def make_controller(
     n = check_count(n)
     if name == "pd":
         if pd_gains is not None:
-            if len(pd_gains) != 2:
+            if not isinstance(pd_gains, tuple | list) or len(pd_gains) != 2:
                 raise ParameterError(f"pd_gains must be (Kp_nm, Kd_nm), got {pd_gains!r}")
             kp_nm = joint_array("pd_gains[0] (Kp_nm)", pd_gains[0], n)
             kd_nm = joint_array("pd_gains[1] (Kd_nm)", pd_gains[1], n, allow_zero=True)

@@ -21,6 +21,7 @@ import numpy as np
 from tdcflc.control import _kernels as K
 from tdcflc.control.base import (
     check_dt,
+    check_scalar,
     infer_n,
     joint_array,
     limit_array,
@@ -87,16 +88,10 @@ class TDC:
         self.accel = accel
         beta = 1.0
         if accel_filter_hz is not None:
-            f = float(accel_filter_hz)
-            if not (f > 0.0 and math.isfinite(f)):
-                raise ParameterError(
-                    f"accel_filter_hz must be None or finite and > 0 [Hz], got {accel_filter_hz!r}"
-                )
+            f = check_scalar("accel_filter_hz [Hz] (None = no filter)", accel_filter_hz)
             beta = 1.0 - math.exp(-2.0 * math.pi * f * self.dt)
         self.accel_filter_hz = accel_filter_hz
-        leak = float(leak_hz)
-        if not (leak >= 0.0 and math.isfinite(leak)):
-            raise ParameterError(f"leak_hz must be finite and >= 0 [Hz], got {leak_hz!r}")
+        leak = check_scalar("leak_hz [Hz]", leak_hz, sign=">= 0")
         self.leak_hz = leak
         self.torque_limit = torque_limit
         self.correction = correction
