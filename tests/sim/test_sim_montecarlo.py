@@ -1,7 +1,5 @@
 """Monte Carlo: summaries count failures, and do not depend on the number of workers."""
 
-import math
-
 import pytest
 
 from tdcflc.sim.montecarlo import Task, run_tasks, summarize
@@ -31,7 +29,8 @@ def test_summary_counts_failures_and_averages_only_complete_runs():
     assert e["joints"]["j"]["rms_error_rad"] == {"mean": 2.0, "std": 1.0}
     assert e["real_time_factor"] == 11.5
     none = summarize([_run("fell", 0)])["p"]["s"]["tdc"]
-    assert none["joints"] is None and math.isnan(none["real_time_factor"]) is False
+    assert none["joints"] is None and none["n_fell"] == 1 and none["n_complete"] == 0
+    assert none["real_time_factor"] == 10.0  # a failed run still reports its speed
 
 
 @pytest.mark.slow

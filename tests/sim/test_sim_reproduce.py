@@ -29,12 +29,18 @@ def test_reproduce_quick_end_to_end_and_refuses_to_overwrite(tmp_path, capsys):
     assert rms["mean"] > 0 and set(rms) == {"mean", "std"}
     paper = ankle["settings"]["mbar-paper"]["controllers"]["tdc"]
     assert paper["n_diverged"] == 2 and paper["joints"] is None
-    assert res["paper_comparison"]["ours"]["ratio"] > 0
+    ours = res["paper_comparison"]["ours"]
+    assert ours["all_runs_complete"] is True
+    assert 0 < ours["ratio"] <= 0.323  # the paper's ratio, the issue's target (docs/sim.md: 0.169)
+    assert ours["ratio"] == pytest.approx(
+        ours["tdc_flc_rms_rad"]["mean"] / ours["tdc_rms_rad"]["mean"], rel=1e-12
+    )
     assert (out / "report.md").exists()
     for name in res["figures"].values():
         assert (out / name).exists(), name
     wb = res["experiments"]["whole-body"]["settings"]["mbar-model"]["controllers"]
-    assert wb["tdc-flc"]["n_fell"] == 0
+    assert wb["tdc-flc"]["n_fell"] == 0 and wb["tdc"]["n_fell"] == 0  # issue 6: both walk
+    assert wb["tdc-flc"]["n_complete"] == wb["tdc"]["n_complete"] == 2
     assert wb["tdc-flc"]["cop"]["fraction_inside_min"] == 1.0  # CoP inside the support polygon
     assert wb["tdc-flc"]["cop"]["min_margin_m"] > -1e-3
     # a second run into the same folder is refused, and the first one is left intact
