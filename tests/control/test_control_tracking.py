@@ -93,3 +93,33 @@ def test_saturation_uses_the_applied_torque():
     # a larger error.
     assert 0.05 < sat["applied"] < sat["wrong"]
     assert runs["wrong"].metrics["rms_error_rad"] > 1.1 * runs["applied"].metrics["rms_error_rad"]
+
+
+@pytest.mark.parametrize("accel", ["velocity", "position"])
+def test_acceleration_estimate_and_its_low_pass(accel):
+    # With e = ed = 0, qdd_ref = 0 and tau_applied = 0, eq. (9) leaves tau_k = -Mbar qdd_{k-1}:
+    # the controller's acceleration estimate. A constant acceleration a from rest (q = a t^2 / 2)
+    # is estimated exactly by both differences; a first-order low-pass of cut-off f then follows
+    # a (1 - (1 - beta)^k), beta = 1 - exp(-2 pi f L).
+    mbar, dt, a, f_hz = 0.05, 1e-3, 3.0, 20.0
+    z = np.zeros(1)
+    beta = 1.0 - np.exp(-2.0 * np.pi * f_hz * dt)
+    for filt in (None, f_hz):
+        ctrl = TDC(mbar, KP, KD, dt, accel=accel, accel_filter_hz=filt)
+        ctrl.reset(z, z)
+        est = []
+        for k in range(1, 200):
+            q, qd = np.array([0.5 * a * (k * dt) ** 2]), np.array([a * k * dt])
+            est.append(-ctrl.torque(q, qd, q, qd, z, z)[0] / mbar)
+        est = np.array(est)
+        k = np.arange(1, 200)
+        if filt is None:
+            # the second difference straddles the start once: (q_1 - 2 q_0 + q_-1) / L^2 = a / 2
+            expect = np.full(len(k), a)
+            if accel == "position":
+                expect[0] = 0.5 * a
+            np.testing.assert_allclose(est, expect, rtol=1e-9)
+        elif accel == "velocity":
+            np.testing.assert_allclose(est, a * (1.0 - (1.0 - beta) ** k), rtol=1e-9)
+        else:
+            assert est[-1] == pytest.approx(a, rel=1e-3) and np.all(np.diff(est[2:]) > 0)
