@@ -9,7 +9,12 @@ from sim_standins import StandinTDC, arm_model, drop_model, sine_reference
 
 from tdcflc.errors import LookupNameError, ParameterError
 from tdcflc.sim.detect import FailureCriteria
-from tdcflc.sim.disturbances import PAPER_DISTURBANCE, JointDisturbance
+from tdcflc.sim.disturbances import (
+    PAPER_DISTURBANCE,
+    JointDisturbance,
+    build_table,
+    disturbance_components,
+)
 from tdcflc.sim.metrics import joint_metrics, total_variation
 from tdcflc.sim.runner import ControlGroup, Reference, SimOptions, simulate
 from tdcflc.sim.servo import PDServo, ServoGains
@@ -74,6 +79,20 @@ def test_coulomb_torque_in_the_loop_opposes_the_logged_velocity():
     np.testing.assert_array_equal(r.coulomb[moving, 0], -3.0 * np.sign(qd[moving]))
     assert np.all(r.coulomb[:, 1] == 0) and np.all(r.noise[:, 1] == 0)
     assert np.var(r.noise[:, 0]) == pytest.approx(10.0, rel=0.15)  # 0.01 / 1 ms
+
+
+def test_the_compiled_loop_applies_what_the_readable_disturbance_model_computes():
+    smooth = JointDisturbance(coulomb_nm=1.0, coulomb_smoothing_rad_s=0.05, noise_power=1e-3)
+    dist = {"shoulder": PAPER_DISTURBANCE, "elbow": smooth}
+    r = _arm_run(seed=9, dist=dist, duration=0.3)
+    table = build_table([PAPER_DISTURBANCE, smooth], dt_s=1e-3, n_steps=r.n_steps_planned,
+                        rng=np.random.default_rng(9))  # fmt: skip
+    for k in range(r.n_done):
+        coul, visc, noise = disturbance_components(table, r.qd[k], k)
+        np.testing.assert_allclose(r.coulomb[k], coul, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(r.viscous[k], visc, rtol=1e-12, atol=1e-15)
+        np.testing.assert_array_equal(r.noise[k], noise)
+    assert np.ptp(r.coulomb[:, 1]) > 1.0  # the smoothed branch was exercised on both signs
 
 
 def test_same_seed_same_run_other_seed_other_noise():
