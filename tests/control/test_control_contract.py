@@ -24,6 +24,14 @@ pytest.importorskip("tdcflc.fuzzy")
 N = 3
 
 
+def _one_input_fis():
+    from tdcflc.fuzzy import InputVariable, MamdaniFIS, OutputVariable, trimf
+
+    x = InputVariable(name="x", range=(-1, 1), sets={"n": trimf(-1, -1, 1), "p": trimf(-1, 1, 1)})
+    u = OutputVariable(name="u", range=(0, 1), sets={"lo": trimf(0, 0, 1), "hi": trimf(0, 1, 1)})
+    return MamdaniFIS(inputs=(x,), outputs=(u,), rules=("if x is n then u is hi",))
+
+
 def _drive(ctrl, seed, steps=300):
     """Feed the controller a seeded random state sequence; return all outputs (copies)."""
     rng = np.random.default_rng(seed)
@@ -175,6 +183,7 @@ BAD = [
     (lambda: PD(1.0, 1.0, n=0), "n"),
     (lambda: ComputedTorque(1.0, 1.0, dynamics=None), "dynamics"),
     (lambda: FuzzyCorrection(object(), s_scale=1, ds_scale=1, u_scale=1), "evaluator"),
+    (lambda: FuzzyCorrection(_one_input_fis(), s_scale=1, ds_scale=1, u_scale=1), "2 inputs"),
     (lambda: make_controller("tdc", 2, mbar=[0.1, 0.1, 0.1], dt=1e-3), "mbar"),
     (lambda: CorrectionDesign(flc_s_scale=0.0), "flc_s_scale"),
     (lambda: CorrectionDesign(tsm_power=1.5), "tsm_power"),

@@ -34,6 +34,11 @@ class Controller(Protocol):
         """Integral sliding surface s [rad/s] per joint (zeros for controllers without one)."""
         ...
 
+    @property
+    def last_correction(self) -> np.ndarray:
+        """Torque [N m] the correction added at the last sample (zeros without one)."""
+        ...
+
     def reset(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray | None = None) -> None:
         """Set the internal state to joint positions ``q``, velocities ``qd``, torque ``tau``."""
         ...

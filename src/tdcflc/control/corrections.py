@@ -117,8 +117,9 @@ class TerminalSlidingCorrection(_BindOnce):
 class FuzzyCorrection(_BindOnce):
     """TDC-FLC: c = K fuzzy(s), eqs. (16)-(17), with any two-input Mamdani FIS.
 
-    The FIS inputs are err = s / S_e and derr = (s_k - s_{k-1}) / S_de (clipped to [-1, 1] by the
-    evaluator). Its output y is mapped with the sign convention of SPEC section 1,
+    The FIS inputs are err = s / S_e and derr = (s_k - s_{k-1}) / S_de, clipped by the evaluator
+    to the FIS's input ranges, which should be [-1, 1] (as the paper's) for S_e and S_de to mean
+    the saturation levels below. Its output y is mapped with the sign convention of SPEC section 1,
 
         fuzzy(s) = -S_u (y - y0) / w,   y0 = y(0, 0),   w = (y(-1, 0) - y(+1, 0)) / 2,
 
@@ -144,6 +145,12 @@ class FuzzyCorrection(_BindOnce):
         if not hasattr(fis, "evaluator"):
             raise ParameterError(
                 f"fis must provide evaluator() (a tdcflc.fuzzy FIS), got {type(fis).__name__}"
+            )
+        n_in, n_out = getattr(fis, "n_inputs", None), getattr(fis, "n_outputs", None)
+        if (n_in, n_out) != (2, 1):
+            raise ParameterError(
+                "fis must have 2 inputs (err, derr, normalised to [-1, 1]) and 1 output, got "
+                f"{n_in} inputs and {n_out} outputs"
             )
         self.fis = fis
         self._values = {"gain": gain, "s_scale": s_scale, "ds_scale": ds_scale, "u_scale": u_scale}
