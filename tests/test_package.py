@@ -48,3 +48,15 @@ def test_deviations_ship_with_the_package():
     docs = Path(__file__).resolve().parents[1] / "docs" / "deviations.md"
     assert shipped == docs.read_text(encoding="utf-8")
     assert "## Simulation and experiments" in shipped
+
+
+def test_check_positive_names_the_parameter_for_any_bad_value():
+    import pytest
+
+    from tdcflc.errors import ParameterError, check_positive
+
+    assert check_positive("dt [s]", 1e-3) == 1e-3
+    assert check_positive("leak [Hz]", 0, allow_zero=True) == 0.0
+    for bad in ("abc", None, float("nan"), float("inf"), -1.0, 0.0):
+        with pytest.raises(ParameterError, match=r"dt \[s\]"):
+            check_positive("dt [s]", bad)

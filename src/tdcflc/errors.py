@@ -5,6 +5,8 @@ Every message says what was wrong (the parameter, its value) and what would be v
 
 from __future__ import annotations
 
+import math
+
 
 class TdcflcError(Exception):
     """Root of every error raised on purpose by tdcflc."""
@@ -35,10 +37,13 @@ class RenderingUnavailableError(TdcflcError, RuntimeError):
 
 def check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
     """Return ``value`` as float if it is finite and > 0 (>= 0 with ``allow_zero``)."""
-    v = float(value)
+    bound = ">= 0" if allow_zero else "> 0"
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number {bound}, got {value!r}") from None
     ok = v >= 0.0 if allow_zero else v > 0.0
-    if not (ok and v == v and v not in (float("inf"), float("-inf"))):
-        bound = ">= 0" if allow_zero else "> 0"
+    if not (ok and math.isfinite(v)):
         raise ParameterError(f"{name} must be finite and {bound}, got {value!r}")
     return v
 
