@@ -24,6 +24,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
+sys.path.insert(0, str(Path(__file__).parents[1] / "tests" / "fuzzy"))  # the skfuzzy bridge
+from fuzzy_testlib import sk_mf, skfuzzy_control
+
 from _results import write_section
 from tdcflc.fuzzy import paper_fis
 
@@ -56,33 +59,13 @@ def dense_reference(fis, x: np.ndarray, n: int = 200_001) -> np.ndarray:
 
 def skfuzzy_ctrl(fis, n_universe: int = 201):
     """The paper FIS in skfuzzy.control; universes contain every breakpoint."""
-    import skfuzzy as fuzz
-    from skfuzzy import control as ctrl
 
     def uni(var):
         pts = [p for _, mf in var.sets for p in mf.params if var.range[0] <= p <= var.range[1]]
         return np.unique(np.concatenate([np.linspace(*var.range, n_universe), pts]))
 
-    def mf(u, m):
-        return (
-            fuzz.trimf(u, list(m.params)) if m.kind == "trimf" else fuzz.trapmf(u, list(m.params))
-        )
-
-    ev, dv = fis.inputs
-    (uv,) = fis.outputs
-    err, derr = ctrl.Antecedent(uni(ev), "err"), ctrl.Antecedent(uni(dv), "derr")
-    u = ctrl.Consequent(uni(uv), "u")
-    for var, ant in ((ev, err), (dv, derr), (uv, u)):
-        for name, m in var.sets:
-            ant[name] = mf(ant.universe, m)
-    rules = [
-        ctrl.Rule(
-            err[ev.sets[r.antecedent[0] - 1][0]] & derr[dv.sets[r.antecedent[1] - 1][0]],
-            u[uv.sets[r.consequent[0] - 1][0]],
-        )
-        for r in fis.rules
-    ]
-    return ctrl.ControlSystem(rules), (uni(ev), uni(dv), uni(uv))
+    universes = (uni(fis.inputs[0]), uni(fis.inputs[1]), uni(fis.outputs[0]))
+    return skfuzzy_control(fis, universes), universes
 
 
 def skfuzzy_lowlevel(fis, universes):
@@ -90,15 +73,9 @@ def skfuzzy_lowlevel(fis, universes):
     import skfuzzy as fuzz
 
     ue, ud, uu = universes
-
-    def mf(u, m):
-        return (
-            fuzz.trimf(u, list(m.params)) if m.kind == "trimf" else fuzz.trapmf(u, list(m.params))
-        )
-
-    e_mf = [mf(ue, m) for _, m in fis.inputs[0].sets]
-    d_mf = [mf(ud, m) for _, m in fis.inputs[1].sets]
-    u_mf = [mf(uu, m) for _, m in fis.outputs[0].sets]
+    e_mf = [sk_mf(ue, m) for _, m in fis.inputs[0].sets]
+    d_mf = [sk_mf(ud, m) for _, m in fis.inputs[1].sets]
+    u_mf = [sk_mf(uu, m) for _, m in fis.outputs[0].sets]
 
     def point(e, d):
         de = [fuzz.interp_membership(ue, m, e) for m in e_mf]

@@ -80,6 +80,36 @@ def universe(var, n: int) -> np.ndarray:
     return np.unique(np.concatenate([np.linspace(lo, hi, n), pts]))
 
 
+def sk_mf(u: np.ndarray, mf) -> np.ndarray:
+    """A trimf/trapmf set sampled on universe ``u`` by scikit-fuzzy."""
+    import skfuzzy as fuzz
+
+    p = list(mf.params)
+    return fuzz.trimf(u, p) if mf.kind == "trimf" else fuzz.trapmf(u, p)
+
+
+def skfuzzy_control(fis: MamdaniFIS, universes, **consequent_kw):
+    """A two-input, one-output AND-rule FIS (like the paper's) rebuilt as a scikit-fuzzy
+    ``ControlSystem`` on the given sampled universes (err, derr, u)."""
+    from skfuzzy import control as ctrl
+
+    (ev, dv), (uv,) = fis.inputs, fis.outputs
+    err = ctrl.Antecedent(universes[0], ev.name)
+    derr = ctrl.Antecedent(universes[1], dv.name)
+    u = ctrl.Consequent(universes[2], uv.name, **consequent_kw)
+    for var, ant in ((ev, err), (dv, derr), (uv, u)):
+        for name, m in var.sets:
+            ant[name] = sk_mf(ant.universe, m)
+    rules = [
+        ctrl.Rule(
+            err[ev.sets[r.antecedent[0] - 1][0]] & derr[dv.sets[r.antecedent[1] - 1][0]],
+            u[uv.sets[r.consequent[0] - 1][0]],
+        )
+        for r in fis.rules
+    ]
+    return ctrl.ControlSystem(rules)
+
+
 def skfuzzy_reference(
     fis: MamdaniFIS, x: np.ndarray, *, n_out: int = 20001, uniform_out: bool = False
 ) -> np.ndarray:
@@ -88,10 +118,6 @@ def skfuzzy_reference(
     ``uniform_out``: a uniform output universe (for mean-of-maximum, which is a sample mean and
     is biased by the extra breakpoint samples); otherwise every breakpoint is a sample."""
     import skfuzzy as fuzz
-
-    def sk_mf(u, mf):
-        p = list(mf.params)
-        return fuzz.trimf(u, p) if mf.kind == "trimf" else fuzz.trapmf(u, p)
 
     x = np.asarray(x, dtype=float)
     in_u = [universe(v, 401) for v in fis.inputs]

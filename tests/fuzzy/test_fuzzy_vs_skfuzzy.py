@@ -7,41 +7,21 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from fuzzy_testlib import random_fis, skfuzzy_reference, universe
+from fuzzy_testlib import random_fis, skfuzzy_control, skfuzzy_reference, universe
 
 from tdcflc.fuzzy import paper_fis
 
 
 def _skfuzzy_ctrl(fis, x):
     """The paper FIS rebuilt in skfuzzy.control, universes containing every breakpoint."""
-    import skfuzzy as fuzz
     from skfuzzy import control as ctrl
 
-    def mf(u, m):
-        return (
-            fuzz.trimf(u, list(m.params)) if m.kind == "trimf" else fuzz.trapmf(u, list(m.params))
-        )
-
-    err_v, derr_v = fis.inputs
-    (u_v,) = fis.outputs
-    err = ctrl.Antecedent(universe(err_v, 401), "err")
-    derr = ctrl.Antecedent(universe(derr_v, 401), "derr")
-    u = ctrl.Consequent(universe(u_v, 4001), "u", defuzzify_method="centroid")
-    for var, ant in ((err_v, err), (derr_v, derr), (u_v, u)):
-        for name, m in var.sets:
-            ant[name] = mf(ant.universe, m)
-    rules = [
-        ctrl.Rule(
-            err[err_v.sets[r.antecedent[0] - 1][0]] & derr[derr_v.sets[r.antecedent[1] - 1][0]],
-            u[u_v.sets[r.consequent[0] - 1][0]],
-        )
-        for r in fis.rules
-    ]
-    sim = ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules))
-    sim.input["err"] = x[:, 0]
-    sim.input["derr"] = x[:, 1]
+    unis = (*(universe(v, 401) for v in fis.inputs), universe(fis.outputs[0], 4001))
+    sim = ctrl.ControlSystemSimulation(skfuzzy_control(fis, unis, defuzzify_method="centroid"))
+    sim.input[fis.inputs[0].name] = x[:, 0]
+    sim.input[fis.inputs[1].name] = x[:, 1]
     sim.compute()
-    return np.asarray(sim.output["u"])
+    return np.asarray(sim.output[fis.outputs[0].name])
 
 
 @pytest.mark.parametrize("rules", ["paper", "sign-consistent"])
