@@ -124,6 +124,16 @@ def _add_cross(p0, p1, q0, q1, work, w_cand, nc):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
+def _record_fired(work, w_fire, nf, r, f):
+    """Append rule r with strength f to the fired list at work[w_fire:] if f > 0; new count."""
+    if f > 0.0:
+        work[w_fire + 2 * nf] = r
+        work[w_fire + 2 * nf + 1] = f
+        return nf + 1
+    return nf
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _sort_candidates(work, w_cand, nc):
     """Insertion sort of the nc break parameters at work[w_cand:] (nc is small)."""
     for i in range(1, nc):
@@ -568,17 +578,11 @@ def evaluate_into(x, out, fd, ia):
                 for k in range(ia[piv_start + m], ia[piv_start + m + 1]):
                     r = ia[piv_rules + k]
                     f = _fire(r, ia, fd, work, w_deg, ant, conn, wgt, n_in)
-                    if f > 0.0:
-                        work[w_fire + 2 * nf] = r
-                        work[w_fire + 2 * nf + 1] = f
-                        nf += 1
+                    nf = _record_fired(work, w_fire, nf, r, f)
         for k in range(n_dense):
             r = ia[dense + k]
             f = _fire(r, ia, fd, work, w_deg, ant, conn, wgt, n_in)
-            if f > 0.0:
-                work[w_fire + 2 * nf] = r
-                work[w_fire + 2 * nf + 1] = f
-                nf += 1
+            nf = _record_fired(work, w_fire, nf, r, f)
         for o in range(n_out):
             of[i * n_out + o] = _output(
                 o, fd, ia, work, w_alpha, w_cset, w_act, w_cand, w_piece, w_samp, w_fire, nf
