@@ -202,9 +202,21 @@ def matlab_mf(mf, x):
     return 1 / (1 + np.exp(-p[0] * (x - p[1])))  # sigmf
 
 
+def matlab_defuzz(y: np.ndarray, mu: np.ndarray, method: str) -> float:
+    """MATLAB's ``defuzz`` on samples (documented semantics: som/lom are the smallest/largest
+    maximising sample, not the legacy by-absolute-value pick)."""
+    if method == "centroid":
+        return float(np.sum(y * mu) / np.sum(mu))
+    if method == "bisector":  # first sample where the running sum reaches half the total
+        return float(y[np.argmax(np.cumsum(mu) >= 0.5 * np.sum(mu))])
+    top = y[mu == mu.max()]
+    return float({"mom": np.mean(top), "som": top.min(), "lom": top.max()}[method])
+
+
 def matlab_evalfis(fis: MamdaniFIS, x: np.ndarray, n_samples: int = 101) -> np.ndarray:
-    """MATLAB evalfis (Mamdani, min/max/min/max, centroid): output range sampled at n_samples
-    points, ``sum(y .* mu) / sum(mu)``; midpoint when sum(mu) == 0. Inputs clipped."""
+    """MATLAB evalfis (Mamdani, min/max/min/max, the FIS's defuzzification): output range sampled
+    at n_samples points, e.g. ``sum(y .* mu) / sum(mu)``; midpoint when sum(mu) == 0. Inputs
+    clipped."""
     out_var = fis.outputs[0]
     lo, hi = out_var.range
     y = np.linspace(lo, hi, n_samples)
@@ -222,5 +234,5 @@ def matlab_evalfis(fis: MamdaniFIS, x: np.ndarray, n_samples: int = 101) -> np.n
             f = min(vals) if r.connective == "and" else max(vals)
             agg = np.maximum(agg, np.minimum(f * r.weight, out_mu[r.consequent[0] - 1]))
         total = agg.sum()
-        res[p] = np.sum(y * agg) / total if total > 0 else 0.5 * (lo + hi)
+        res[p] = matlab_defuzz(y, agg, fis.defuzzification) if total > 0 else 0.5 * (lo + hi)
     return res

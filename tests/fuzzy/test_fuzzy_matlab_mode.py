@@ -42,6 +42,18 @@ def test_random_fis_matlab_mode_with_other_sample_counts():
         np.testing.assert_allclose(ours, matlab_evalfis(fis, x, n), rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize("method", ["bisector", "mom", "som", "lom"])
+def test_other_defuzzifiers_in_matlab_mode(method):
+    rng = np.random.default_rng(12)
+    x = np.vstack([rng.uniform(-1.2, 1.2, (200, 2)), [[-0.625, 0.0], [0.0, 0.0]]])
+    fis = replace(paper_fis(), sampling="matlab", defuzzification=method)
+    np.testing.assert_allclose(fis.evaluate(x), matlab_evalfis(fis, x), rtol=0, atol=1e-12)
+    for _ in range(6):
+        rfis = replace(random_fis(rng), sampling="matlab", defuzzification=method)
+        xr = np.column_stack([rng.uniform(*v.range, 20) for v in rfis.inputs])
+        np.testing.assert_allclose(rfis.evaluate(xr), matlab_evalfis(rfis, xr), rtol=0, atol=1e-12)
+
+
 def test_matlab_mode_differs_from_exact_by_the_known_discretisation():
     """The 101-sample sum is not the centroid: the gap on the paper FIS is of order 1e-3 to 1e-2
     (reference/fuzzy-libraries.md measured up to 7.3e-3)."""
