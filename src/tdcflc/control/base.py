@@ -20,7 +20,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from tdcflc.errors import ParameterError
+from tdcflc.errors import ParameterError, check_positive
 
 
 @runtime_checkable
@@ -124,16 +124,17 @@ def state_array(name: str, value: np.ndarray | float | None, n: int, *, default:
 
 
 def check_scalar(name: str, value, *, sign: str = "> 0") -> float:
-    """``value`` as a finite float; ``sign`` "> 0", ">= 0" or "any". A non-number, NaN, inf or a
-    value of the wrong sign raises ParameterError naming ``name``, the value and the valid range."""
+    """``value`` as a finite float; ``sign`` "> 0", ">= 0" (both via ``errors.check_positive``)
+    or "any". A non-number, NaN, inf or a value of the wrong sign raises ParameterError naming
+    ``name``, the value and the valid range."""
+    if sign != "any":
+        return check_positive(name, value, allow_zero=sign == ">= 0")
     try:
         v = float(value)
     except (TypeError, ValueError):
         v = float("nan")
-    ok = math.isfinite(v) and (sign == "any" or (v > 0.0 if sign == "> 0" else v >= 0.0))
-    if not ok:
-        valid = "a finite number" if sign == "any" else f"finite and {sign}"
-        raise ParameterError(f"{name} must be {valid}, got {value!r}")
+    if not math.isfinite(v):
+        raise ParameterError(f"{name} must be a finite number, got {value!r}")
     return v
 
 
