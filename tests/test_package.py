@@ -60,3 +60,15 @@ def test_check_positive_names_the_parameter_for_any_bad_value():
     for bad in ("abc", None, float("nan"), float("inf"), -1.0, 0.0):
         with pytest.raises(ParameterError, match=r"dt \[s\]"):
             check_positive("dt [s]", bad)
+
+
+def test_cli_output_into_a_closed_pipe_is_not_a_traceback():
+    """`tdcflc fis info paper | head -1`: the reader leaves early; no BrokenPipeError trace."""
+    p = subprocess.Popen(
+        [sys.executable, "-m", "tdcflc.cli", "fis", "info", "paper"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    p.stdout.close()  # the reader is gone before the command writes (its import takes longer)
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=60) == 0 and "Traceback" not in err, err

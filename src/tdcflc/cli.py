@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
@@ -52,6 +53,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except TdcflcError as exc:
         print(f"tdcflc: error: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:  # `tdcflc ... | head`: the reader left; not an error of ours
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # no second traceback when Python flushes stdout
+        return 0
 
 
 if __name__ == "__main__":
