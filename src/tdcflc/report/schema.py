@@ -11,6 +11,8 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+from tdcflc.sim.metrics import METRIC_NAMES
+
 SCHEMA = "tdcflc.results/1"
 
 TOP_LEVEL: dict[str, type | tuple[type, ...]] = {
@@ -28,14 +30,7 @@ TOP_LEVEL: dict[str, type | tuple[type, ...]] = {
 SETTING_KEYS = ("description", "mbar", "torque_limit_nm", "controllers")
 CONTROLLER_COUNTS = ("n_runs", "n_complete", "n_fell", "n_diverged")
 FAILURE_KEYS = ("seed", "time_s", "joint", "reason")
-JOINT_METRICS = (
-    "rms_error_rad",
-    "rms_error_deg",
-    "max_error_rad",
-    "max_error_deg",
-    "rms_torque_nm",
-    "torque_tv_nm",
-)
+JOINT_METRICS = METRIC_NAMES  # defined once, where the simulation computes them
 
 
 def _is_number(v: Any) -> bool:
