@@ -24,6 +24,7 @@ from numba import njit
 
 from tdcflc.control.base import check_dt, check_scalar
 from tdcflc.errors import ParameterError
+from tdcflc.metrics import METRIC_NAMES, joint_metrics
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -203,26 +204,11 @@ class PlantRun:
 
 
 def run_metrics(e: np.ndarray, tau: np.ndarray, *, diverged: bool) -> dict:
-    """RMS and max |e| [rad, deg], RMS torque [N m] and torque total variation [N m]."""
+    """RMS and max |e| [rad, deg], RMS torque [N m] and torque total variation [N m]
+    (:func:`tdcflc.metrics.joint_metrics`, as in the simulation); NaN when diverged."""
     if diverged or len(e) == 0:
-        nan = float("nan")
-        return {
-            "rms_error_rad": nan,
-            "rms_error_deg": nan,
-            "max_error_rad": nan,
-            "rms_torque_nm": nan,
-            "torque_tv_nm": nan,
-            "diverged": True,
-        }
-    rms = float(np.sqrt(np.mean(e**2)))
-    return {
-        "rms_error_rad": rms,
-        "rms_error_deg": float(np.degrees(rms)),
-        "max_error_rad": float(np.max(np.abs(e))),
-        "rms_torque_nm": float(np.sqrt(np.mean(tau**2))),
-        "torque_tv_nm": float(np.sum(np.abs(np.diff(tau)))),
-        "diverged": False,
-    }
+        return {**dict.fromkeys(METRIC_NAMES, float("nan")), "diverged": True}
+    return {**joint_metrics(e, tau), "diverged": False}
 
 
 def simulate(

@@ -14,6 +14,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from tdcflc.errors import ParameterError
+from tdcflc.metrics import rms, total_variation  # noqa: F401  (re-exported)
 from tdcflc.report.style import SUPPORT_COLORS, save_figure
 
 SUPPORT_PHASES = ("left", "right", "double", "none")
@@ -149,12 +150,6 @@ def _deg_axis(ax: Axes, label: str) -> None:
     sec.set_ylabel(label)
 
 
-def total_variation(x: np.ndarray) -> float:
-    """Sum of |x_k - x_{k-1}| over the samples (torque chattering, [N m] for a torque)."""
-    a = np.asarray(x, dtype=float)
-    return float(np.abs(np.diff(a)).sum()) if a.size > 1 else 0.0
-
-
 def at_limit_fraction(tau: np.ndarray, limit_nm: float, *, tol: float = 0.02) -> float:
     """Fraction of samples with |tau| >= (1 - tol) * limit (saturated, e.g. by wind-up)."""
     limit_nm = _limit(limit_nm)  # type: ignore[assignment]
@@ -162,11 +157,6 @@ def at_limit_fraction(tau: np.ndarray, limit_nm: float, *, tol: float = 0.02) ->
         raise ParameterError(f"limit_nm must be > 0 and tol in [0, 1), got {limit_nm!r}, {tol!r}")
     a = np.asarray(tau, dtype=float)
     return float(np.mean(np.abs(a) >= (1.0 - tol) * limit_nm)) if a.size else 0.0
-
-
-def rms(x: np.ndarray) -> float:
-    """sqrt(mean(x^2))."""
-    return float(np.sqrt(np.mean(np.square(np.asarray(x, dtype=float)))))
 
 
 def moving_average(x: np.ndarray, n: int) -> np.ndarray:

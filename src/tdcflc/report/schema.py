@@ -11,7 +11,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from tdcflc.sim.metrics import METRIC_NAMES
+from tdcflc.metrics import METRIC_NAMES
 
 SCHEMA = "tdcflc.results/1"
 
