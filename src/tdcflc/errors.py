@@ -35,6 +35,17 @@ class RenderingUnavailableError(TdcflcError, RuntimeError):
     """No headless OpenGL backend could start (EGL, OSMesa); the message says what to install."""
 
 
+def check_finite(name: str, value) -> float:
+    """``value`` as a finite float, else a ParameterError naming ``name`` and the value."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = math.nan
+    if not math.isfinite(v):
+        raise ParameterError(f"{name} must be a finite number, got {value!r}")
+    return v
+
+
 def check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
     """Return ``value`` as float if it is finite and > 0 (>= 0 with ``allow_zero``)."""
     bound = ">= 0" if allow_zero else "> 0"

@@ -15,12 +15,11 @@ the next call overwrites: copy it if you keep it.
 
 from __future__ import annotations
 
-import math
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from tdcflc.errors import ParameterError, check_positive
+from tdcflc.errors import ParameterError, check_finite, check_positive
 
 
 @runtime_checkable
@@ -129,13 +128,7 @@ def check_scalar(name: str, value, *, sign: str = "> 0") -> float:
     ``name``, the value and the valid range."""
     if sign != "any":
         return check_positive(name, value, allow_zero=sign == ">= 0")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
-    if not math.isfinite(v):
-        raise ParameterError(f"{name} must be a finite number, got {value!r}")
-    return v
+    return check_finite(name, value)
 
 
 def check_dt(dt: float) -> float:

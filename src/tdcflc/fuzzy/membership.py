@@ -17,7 +17,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from tdcflc.errors import LookupNameError, ParameterError
+from tdcflc.errors import LookupNameError, ParameterError, check_finite
 
 #: Integer codes used by the compiled kernel.
 KIND_CODES: dict[str, int] = {"trimf": 0, "trapmf": 1, "gaussmf": 2, "gbellmf": 3, "sigmf": 4}
@@ -27,13 +27,7 @@ N_PARAMS: dict[str, int] = {"trimf": 3, "trapmf": 4, "gaussmf": 2, "gbellmf": 3,
 
 def as_float(what: str, value) -> float:
     """``value`` as a finite float, else a ParameterError that starts with ``what``."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
-    if not math.isfinite(v):
-        raise ParameterError(f"{what} must be a finite number, got {value!r}")
-    return v
+    return check_finite(what, value)
 
 
 def as_index(what: str, value) -> int:
