@@ -101,7 +101,7 @@ def test_reproduce_out_a_file_is_refused_and_no_hidden_file_is_left(tmp_path, mo
     from tdcflc.app import reproduce as rp
 
     monkeypatch.setattr("tdcflc.app.figures.fis_figures", lambda run, figures: None)
-    monkeypatch.setattr(rp, "_monte_carlo", lambda opts, log: {})
+    monkeypatch.setattr(rp, "_monte_carlo", lambda opts, log, run: {})
     f = tmp_path / "notes.txt"
     f.write_text("mine")
     argv = ["reproduce", "--quick", "--no-progress", "--no-render", "--overwrite", "--out", str(f)]

@@ -150,7 +150,7 @@ def test_a_run_folder_removed_during_the_run_fails_loudly(tmp_path, monkeypatch,
         shutil.rmtree(run.path)  # another process deletes the .partial folder
 
     monkeypatch.setattr("tdcflc.app.figures.fis_figures", remove_it)
-    monkeypatch.setattr(rp, "_monte_carlo", lambda opts, log: {})
+    monkeypatch.setattr(rp, "_monte_carlo", lambda opts, log, run: {})
     out = tmp_path / "run"
     assert main(["reproduce", "--quick", "--out", str(out), "--no-progress"]) == 1
     assert "disappeared" in capsys.readouterr().err

@@ -208,7 +208,7 @@ def test_shipped_reproduce_specs_are_reproduces_monte_carlo():
             (p, st.name, c, seed)
             for p in ex.PRESET_NAMES
             for st in ex.get_preset(p).settings
-            for c in controller_names()
+            for c in st.controller_list()
             for seed in range(seeds)
         }
         assert {(r.preset, r.setting, r.controller, r.seed) for r in runs} == expected
@@ -282,3 +282,16 @@ def test_a_registered_controller_is_sweepable_and_changes_no_other_key():
         assert values["correction.ivf_gain"] == 10.0 and values["pd.kp_nm_rad"] is not None
     finally:
         unregister_controller("tdc-lin2")
+
+
+def test_setting_controllers_runs_only_a_settings_own_controllers():
+    """paper-ankle's noise-1ms runs tdc, tdc-ivf and tdc-flc only (its own list)."""
+    base = {"preset": "paper-ankle", "settings": ["noise-1ms"], "controllers": ["pd", "tdc"]}
+    base["seeds"] = [0]
+    every = spec_from_dict(base).expand()
+    own = spec_from_dict({**base, "setting_controllers": True}).expand()
+    assert sorted(r.controller for r in every) == ["pd", "tdc"]
+    assert [r.controller for r in own] == ["tdc"]
+    assert "setting_controllers" not in spec_from_dict(base).to_json()  # digests unchanged
+    with pytest.raises(ParameterError, match="setting_controllers must be true or false"):
+        spec_from_dict({**base, "setting_controllers": "yes"})

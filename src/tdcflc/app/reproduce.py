@@ -4,8 +4,11 @@ Stages:
 
 1. Fig. 2 / 3 (membership functions, control surface) of the paper's FIS;
 2. Monte Carlo of ``paper-ankle`` and ``whole-body`` over ``seeds`` noise seeds, every controller
-   on the same seeds, across ``jobs`` processes; the runs the figures show keep their logs
-   (:data:`tdcflc.app.figures.LOGGED_RUNS`);
+   on the same seeds: a sweep (:mod:`tdcflc.sweep`) of the shipped spec ``reproduce.toml``
+   (``reproduce-quick.toml``) on ``jobs`` processes, its store in ``RUN/sweep/``, its rows
+   summarized as results.json's entries (:func:`tdcflc.sweep.summary.summarize_rows`); the runs
+   the figures show (:data:`tdcflc.app.figures.LOGGED_RUNS`) are simulated first, here, with
+   their logs, and their rows stored, so the sweep skips them;
 3. the figures from those runs (no simulation again): Fig. 6-9, the paper's M-bar = 1, ZMP
    against CoP, the double-support leg torques, per-joint errors, the PSO convergence, the
    Fig. 10 filmstrip and the walk video;
@@ -22,13 +25,14 @@ A stage that fails is recorded and the others go on (exit code 4), except a lost
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
 import sys
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
@@ -41,7 +45,13 @@ from tdcflc.files import RunDir
 from tdcflc.report.html import write_html_report
 from tdcflc.report.markdown import write_report
 from tdcflc.sim import experiments as ex
-from tdcflc.sim.montecarlo import Task, run_tasks, summarize
+from tdcflc.sweep import ResultStore, SweepSpec, parse_spec, run_sweep
+from tdcflc.sweep.summary import error_rows, summarize_rows
+
+STORE = "sweep"
+"""The Monte Carlo's sweep store inside the run folder (``RUN/sweep/``, docs/sweep.md)."""
+EXECUTORS = ("processes", "dask")
+"""Executors of the Monte Carlo with ``jobs`` > 1 (``jobs == 1`` runs in this process)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -52,6 +62,9 @@ class ReproduceOptions:
     seeds: int | None = None
     """Noise seeds per (setting, controller); default 20, 3 with ``quick``."""
     jobs: int = 2
+    executor: str = "processes"
+    """Where the Monte Carlo's runs execute with ``jobs`` > 1 (:data:`EXECUTORS`; docs/sim.md
+    has the measured times); ``jobs == 1`` runs them in this process."""
     out: str | None = None
     """Run folder; default ``runs/<UTC timestamp>``."""
     overwrite: bool = False
@@ -67,6 +80,10 @@ class ReproduceOptions:
             raise ParameterError(f"jobs must be >= 1, got {self.jobs!r}")
         for e in self.experiments:
             ex.get_preset(e)
+        if self.executor not in EXECUTORS:
+            raise ParameterError(
+                f"executor {self.executor!r} is unknown; valid: {', '.join(EXECUTORS)}"
+            )
 
     @property
     def n_seeds(self) -> int:
@@ -111,62 +128,117 @@ class _Experiment:
     logged: figs.Logged
 
 
-def _monte_carlo(opts: ReproduceOptions, log: _Log) -> dict[str, _Experiment]:
+def reproduce_spec(opts: ReproduceOptions, presets: Sequence[str]) -> SweepSpec:
+    """The shipped spec of reproduce's Monte Carlo (``specs/reproduce.toml``, or
+    ``reproduce-quick.toml`` with ``quick``) with ``--seeds`` and ``--experiment`` applied:
+    ``presets`` (in the order given) and seeds ``0 .. n_seeds - 1``."""
+    name = "reproduce-quick.toml" if opts.quick else "reproduce.toml"
+    text = (files("tdcflc.sweep") / "specs" / name).read_text(encoding="utf-8")
+    spec = parse_spec(text, where=name)
+    changed = dataclasses.replace(
+        spec, presets=tuple(presets), seeds=tuple(range(opts.n_seeds)), source=""
+    )
+    return spec if changed == spec else changed
+
+
+def _executor(opts: ReproduceOptions) -> str:
+    return "serial" if opts.jobs == 1 else opts.executor
+
+
+def _logged_runs(spec: SweepSpec, store_dir: Path, log: _Log) -> dict[str, figs.Logged]:
+    """The runs the figures show (:data:`figures.LOGGED_RUNS`, seed ``FIGURE_SEED``),
+    simulated here with their logs; their rows go into the store first, so the sweep skips
+    them and nothing is simulated twice (the store keeps no logs)."""
+    from tdcflc.sweep import runs as R
+
+    wanted = [
+        (p, setting, c)
+        for p in spec.presets
+        for setting, c in figs.LOGGED_RUNS.get(p, ())
+        if figs.FIGURE_SEED in spec.seeds
+    ]
+    logged: dict[str, dict] = {p: {} for p in spec.presets}
+    with ResultStore(store_dir, write=True) as store:
+        stored = store.keys()
+        rows = []
+        for p, setting, c in wanted:
+            run = R.resolve(p, setting, c, figs.FIGURE_SEED, {}, quick=spec.quick)
+            if run.key in stored:
+                continue
+            row, result = R.execute_keeping(run)
+            if result is None:
+                log(f"{p}: figure run {setting}/{c} raised: {row.get('error.message')}")
+                continue  # its row is not stored: the sweep runs it again and records it
+            row["spec"] = spec.digest
+            rows.append(row)
+            logged[p][(setting, c)] = result
+        if rows:
+            store.write(rows)
+    return logged
+
+
+def _monte_carlo(opts: ReproduceOptions, log: _Log, run: RunDir) -> dict[str, _Experiment]:
     """Every preset's Monte Carlo (presets whose set-up failed are missing; the log says why).
 
-    All presets' runs go to one process pool, the longest (the whole-body walks) first, so the
-    workers stay busy to the end and prepare each preset once."""
-    seeds = list(range(opts.n_seeds))
+    One sweep (:func:`tdcflc.sweep.run_sweep`) of the shipped spec into ``RUN/sweep/``, the
+    whole-body walks first (the longest runs: the workers stay busy to the end); the runs the
+    figures show are simulated first, here, with their logs (:func:`_logged_runs`)."""
     prepared: dict[str, ex.Prepared] = {}
-    tasks: list[Task] = []
     for name in opts.experiments:
-        preset = ex.get_preset(name)
         p = _stage(log, f"{name}: set-up", lambda name=name: ex.prepare(name, opts.quick))
-        if p is None:
-            continue
-        prepared[name] = p
-        keep = set(figs.LOGGED_RUNS.get(name, ()))
-        tasks += [
-            Task(
-                name,
-                s.name,
-                c,
-                seed,
-                opts.quick,
-                keep_log=seed == figs.FIGURE_SEED and (s.name, c) in keep,
-            )
-            for s in preset.settings
-            for c in s.controller_list()
-            for seed in seeds
-        ]
-    if not tasks:
+        if p is not None:
+            prepared[name] = p
+    if not prepared:
         return {}
-    order = sorted(range(len(tasks)), key=lambda i: -_cost(prepared[tasks[i].preset]))
+    presets = sorted(prepared, key=lambda n: -_cost(prepared[n]))
+    spec = reproduce_spec(opts, presets)
+    store_dir = run.file(STORE)
     t0 = time.perf_counter()
-    runs = _stage(
-        log,
-        "Monte Carlo",
-        lambda: run_tasks([tasks[i] for i in order], jobs=opts.jobs, progress=opts.progress),
-    )
-    if runs is None:
+
+    def sweep():
+        logged = _logged_runs(spec, store_dir, log)
+        run_sweep(
+            spec,
+            store_dir,
+            executor=_executor(opts),
+            workers=opts.jobs,
+            progress=opts.progress,
+        )
+        keys = {r.key for r in spec.expand()}
+        rows = [r for r in ResultStore(store_dir).table().to_pylist() if r["key"] in keys]
+        return logged, rows
+
+    got = _stage(log, "Monte Carlo", sweep)
+    if got is None:
         return {}
-    counts = {n: sum(t.preset == n for t in tasks) for n in prepared}
+    logged, rows = got
+    counts = {n: sum(r["preset"] == n for r in rows) for n in prepared}
     log(
-        f"Monte Carlo: {len(tasks)} runs in {time.perf_counter() - t0:.1f} s ("
+        f"Monte Carlo: {len(rows)} runs in {time.perf_counter() - t0:.1f} s ("
         + ", ".join(f"{n} {k}" for n, k in counts.items())
         + ")"
     )
+    errors = error_rows(rows)
+    if errors:
+        first = errors[0]
+        log.failure(
+            "Monte Carlo",
+            RuntimeError(
+                f"{len(errors)} runs raised, left out of the summaries; first: "
+                f"{first['setting']}/{first['controller']} seed {first['seed']}: "
+                f"{first.get('error.type')}: {first.get('error.message')}"
+            ),
+        )
+    summaries = summarize_rows(rows)
     out: dict[str, _Experiment] = {}
     for name, p in prepared.items():
-        mine = [r for r in runs if r["preset"] == name]
-        logged = {(r["setting"], r["controller"]): r.pop("log") for r in mine if "log" in r}
-        summary = summarize(mine).get(name, {})
+        summary = summaries.get(name, {})
         line = cop_line(
             name, [(f"{s}/{c}", e) for s, ctrls in summary.items() for c, e in ctrls.items()]
         )
         if line:
             log(line)
-        out[name] = _Experiment(p, seeds, summary, logged)
+        out[name] = _Experiment(p, list(spec.seeds), summary, logged.get(name, {}))
     return out
 
 
@@ -255,7 +327,7 @@ def reproduce(opts: ReproduceOptions) -> Path:
     figures: dict[str, str] = {}
     with run:
         _stage(log, "fig2/fig3", lambda: figs.fis_figures(run, figures))
-        done = _monte_carlo(opts, log)
+        done = _monte_carlo(opts, log, run)
         experiments = {n: experiment_json(e.prepared, e.summary, e.seeds) for n, e in done.items()}
         heldout = None
         if "paper-ankle" in opts.experiments:
@@ -318,6 +390,13 @@ def register(subparsers) -> None:
     p.add_argument("--overwrite", action="store_true", help="replace DIR if it exists")
     p.add_argument("--seeds", type=int, metavar="N", help="noise seeds per case (default 20)")
     p.add_argument("--jobs", type=int, default=2, metavar="J", help="worker processes (2)")
+    p.add_argument(
+        "--executor",
+        choices=EXECUTORS,
+        default=ReproduceOptions.executor,
+        help=f"where the Monte Carlo runs with --jobs > 1 ({ReproduceOptions.executor}; "
+        "--jobs 1 runs it in this process)",
+    )
     p.add_argument("--no-render", action="store_true", help="skip the filmstrip and video")
     p.add_argument("--no-progress", action="store_true", help="no progress bars and messages")
     p.add_argument(
@@ -347,6 +426,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         quick=args.quick,
         seeds=args.seeds,
         jobs=jobs,
+        executor=args.executor,
         out=args.out,
         overwrite=args.overwrite,
         progress=not (args.no_progress or args.quiet),

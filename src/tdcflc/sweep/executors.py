@@ -30,6 +30,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Literal
 
 from tdcflc.errors import ClusterError, ParameterError
+from tdcflc.processes import stop_pool, worker_setup
 from tdcflc.sweep import runs as R
 
 ExecutorName = Literal["dask", "processes", "serial"]
@@ -82,12 +83,16 @@ class ProcessExecutor:
         self._pool: ProcessPoolExecutor | None = None
 
     def __enter__(self):
-        self._pool = ProcessPoolExecutor(max_workers=self.n_workers)
+        # worker_setup: a worker dies of SIGTERM, and within 0.5 s once this process is gone
+        self._pool = ProcessPoolExecutor(max_workers=self.n_workers, initializer=worker_setup)
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, exc_type=None, *exc) -> None:
         if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
+            if exc_type is None:
+                self._pool.shutdown(wait=True, cancel_futures=True)
+            else:  # interrupted (SIGTERM, Ctrl-C, an error): end the workers now
+                stop_pool(self._pool)
             self._pool = None
 
     def describe(self) -> str:

@@ -178,6 +178,11 @@ def setting_names(preset: str) -> tuple[str, ...]:
     return tuple(s.name for s in ex.get_preset(preset).settings)
 
 
+def setting_controllers(preset: str, setting: str) -> tuple[str, ...]:
+    """The controllers a setting of ``preset`` runs (its own list, else every registered one)."""
+    return tuple(ex.get_preset(preset).setting(setting).controller_list())
+
+
 # --------------------------------------------------------------------------- one run
 @dataclass(frozen=True)
 class RunSpec:
@@ -339,8 +344,38 @@ def _base(preset: str, quick: bool):
     # the list of registered controllers is not the run's configuration: registering one more
     # must not change every key (the run's own controller is in the key)
     pj.pop("controllers", None)
-    text = json.dumps({"preset": pj, "options": options.to_json()}, sort_keys=True)
+    config = {"preset": pj, "options": options.to_json()}
+    if p.design_file is not None:  # the designs its runs use by default are in the key too
+        config["design_file"] = file_designs(p.design_file)
+    text = json.dumps(config, sort_keys=True)
     return p, options, hashlib.sha256(text.encode()).hexdigest()
+
+
+@functools.lru_cache(maxsize=4)
+def file_designs(name: str) -> dict:
+    """The ``defaults`` of the shipped design file ``name`` (``tdcflc tune``'s designs)."""
+    from tdcflc.sim.design_file import load_design_file
+
+    return load_design_file(preset=name)["defaults"]
+
+
+def file_families(preset) -> tuple[str, ...]:
+    """The controllers whose design a preset's design file sets (none without one):
+    the file's families, and ``tdc-flc-paper`` (the printed rules at the tuned FLC's scales)
+    when it has ``tdc-flc`` (:func:`tdcflc.sim.experiments.preset_factory`)."""
+    if preset.design_file is None:
+        return ()
+    names = tuple(file_designs(preset.design_file))
+    return (*names, "tdc-flc-paper") if "tdc-flc" in names else names
+
+
+def uses_design_file(preset, controller: str, overrides) -> bool:
+    """True when the run's correction is the preset's design file's: its family is in the file
+    and the run sets no ``correction.*`` parameter (one that does runs the registry's design
+    with the preset's ``design`` and the parameters, as on a preset without a file)."""
+    return controller in file_families(preset) and not any(
+        k.startswith("correction.") for k in overrides
+    )
 
 
 def _typed(name: str, value) -> object:
@@ -395,7 +430,10 @@ def resolve_cell(
     except TdcflcError as exc:
         shown = ", ".join(f"{k} = {v!r}" for k, v in sorted(kept.items()))
         raise ParameterError(f"{exc} (parameters: {shown})") from None
-    return Cell(tuple(sorted(kept.items())), _values(resolved, controller), base_hash)
+    values = _values(resolved, controller)
+    if uses_design_file(base, controller, kept):  # the file's design: not these parameters
+        values = tuple((n, None if n.startswith("correction.") else v) for n, v in values)
+    return Cell(tuple(sorted(kept.items())), values, base_hash)
 
 
 def make_run(cell: Cell, preset: str, setting: str, controller: str, seed: int, quick: bool):
@@ -441,9 +479,9 @@ def _prepared(preset: str, quick: bool, prepare_overrides: tuple) -> ex.Prepared
     return ex.prepare_with(modified, default_trajectory(modified.trajectory), quick=quick)
 
 
-def _scaled_factory(scale: float) -> Callable[..., object]:
+def _scaled_factory(base: Callable[..., object], scale: float) -> Callable[..., object]:
     def factory(name, n, *, mbar, **kw):
-        return ex.default_controller_factory(name, n, mbar=mbar * scale, **kw)
+        return base(name, n, mbar=mbar * scale, **kw)
 
     return factory
 
@@ -455,9 +493,14 @@ def simulate_run(run: RunSpec):
     prep = _prepared(run.preset, run.quick, prep_ov)
     r = _apply(prep.preset, prep.options, {k: v for k, v in ov.items() if k not in dict(prep_ov)})
     prep = dataclasses.replace(prep, preset=r.preset, options=r.options)
-    factory = (
-        ex.default_controller_factory if r.mbar_scale == 1.0 else _scaled_factory(r.mbar_scale)
-    )
+    # the preset's own designs (its design file's, as run_case uses them by default), or the
+    # registry's with the preset's design and the run's correction.* parameters
+    own = r.preset.design_file is None or uses_design_file(r.preset, run.controller, ov)
+    base = ex.preset_factory(r.preset) if own else ex.default_controller_factory
+    if r.mbar_scale != 1.0:
+        factory = _scaled_factory(base, r.mbar_scale)
+    else:  # run_case's default (the preset's factory) when it is the run's
+        factory = None if own else base
     return ex.run_case(prep, run.setting, run.controller, run.seed, factory=factory), prep
 
 
@@ -534,6 +577,9 @@ def flatten(result, prep) -> dict:
         health = health()
     if isinstance(health, Mapping):
         _flat("health", health, extra)
+        # the targets missed, a list: one string (comma-separated, "" for none; not null, so a
+        # row whose run has health figures says so even when every figure is null)
+        extra["health.failed_targets"] = ",".join(health.get("failed_targets") or ())
     row.update({k: v for k, v in extra.items() if k not in row})
     if prep.preset.name in COP_PRESETS and result.complete:
         from tdcflc.sim.balance import cop_support_margin
@@ -587,23 +633,32 @@ def execute(run: RunSpec, expected: Mapping[str, str] | None = None) -> dict:
     an exception becomes a row with status ``"error"`` and a traceback summary. A worker whose
     package differs from ``expected`` (the client's :func:`identity`) returns a row with status
     ``"refused"``, which stops the sweep."""
+    return execute_keeping(run, expected)[0]
+
+
+def execute_keeping(run: RunSpec, expected: Mapping[str, str] | None = None):
+    """:func:`execute`, and the run's whole :class:`~tdcflc.sim.result.SimResult` (its logs;
+    None when it raised or was refused): ``(row, result)``. For a caller that needs a run's
+    logs and its row (``tdcflc reproduce``'s figures), without simulating it twice."""
     me = identity()
     row = row_head(run, me)
     if expected is not None and (
         expected.get("version") != me["version"] or expected.get("code") != me["code"]
     ):
         row["status"] = "refused"
-        return row
+        return row, None
     t0 = time.perf_counter()
+    result = None
     try:
         result, prep = simulate_run(run)
         row.update(flatten(result, prep))
         row["simulated_s"] = float(result.n_done * result.dt_s)
     except Exception as exc:  # the run's own fault: a row, and the sweep goes on
+        result = None
         row["status"] = "error"
         row["error.type"] = type(exc).__name__
         row["error.message"] = str(exc)[:2000]
         row["error.traceback"] = _traceback_summary(exc)
     row["wall_time_s"] = time.perf_counter() - t0
     row["finished_utc"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-    return row
+    return row, result

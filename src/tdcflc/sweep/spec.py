@@ -57,6 +57,7 @@ TOP_KEYS: tuple[str, ...] = (
     "seeds",
     "quick",
     "baseline",
+    "setting_controllers",
     "max_runs",
     "grid",
     "points",
@@ -241,6 +242,9 @@ class SweepSpec:
     seeds: tuple[int, ...]
     quick: bool = False
     baseline: str | None = None
+    setting_controllers: bool = False
+    """True: a setting that names its own controllers (the preset's ``controllers`` of that
+    setting, as ``tdcflc reproduce`` runs them) runs only those of the spec's."""
     max_runs: int = DEFAULT_MAX_RUNS
     grid: tuple[tuple[str, tuple], ...] = ()
     points: tuple[tuple[tuple[str, object], ...], ...] = ()
@@ -260,7 +264,8 @@ class SweepSpec:
 
     @property
     def n_runs(self) -> int:
-        """Runs before removing repeats (cells x settings x controllers x seeds)."""
+        """Runs before removing repeats (cells x settings x controllers x seeds; an upper
+        bound with ``setting_controllers``)."""
         settings = sum(len(self.settings_of(p)) for p in self.presets)
         return self.n_cells * settings * len(self.controllers) * len(self.seeds)
 
@@ -299,13 +304,17 @@ class SweepSpec:
                     except ParameterError as exc:
                         raise ParameterError(f"cell {i} ({_show(cell)}), {c}: {exc}") from None
                     for s in self.settings_of(preset):
+                        if self.setting_controllers and c not in R.setting_controllers(
+                            preset, s
+                        ):
+                            continue
                         for seed in self.seeds:
                             r = R.make_run(rc, preset, s, c, seed, self.quick)
                             runs.setdefault(r.key, r)
         return list(runs.values())
 
     def to_json(self) -> dict:
-        return {
+        out = {
             "name": self.name,
             "description": self.description,
             "presets": list(self.presets),
@@ -327,6 +336,9 @@ class SweepSpec:
                 },
             },
         }
+        if self.setting_controllers:  # only when set: the digests of other specs unchanged
+            out["setting_controllers"] = True
+        return out
 
     @property
     def digest(self) -> str:
@@ -415,6 +427,9 @@ def spec_from_dict(d: Mapping, *, source: str = "") -> SweepSpec:
     baseline = d.get("baseline", "tdc" if "tdc" in controllers else None)
     if baseline is not None and (not isinstance(baseline, str) or baseline not in controllers):
         raise _unknown("baseline", str(baseline), controllers)
+    setting_controllers = d.get("setting_controllers", False)
+    if not isinstance(setting_controllers, bool):
+        raise _want("setting_controllers", "true or false", setting_controllers)
     max_runs = d.get("max_runs", DEFAULT_MAX_RUNS)
     if isinstance(max_runs, bool) or not isinstance(max_runs, int) or max_runs < 1:
         raise _want("max_runs", "an integer >= 1", max_runs)
@@ -451,6 +466,7 @@ def spec_from_dict(d: Mapping, *, source: str = "") -> SweepSpec:
         seeds=seeds,
         quick=quick,
         baseline=baseline,
+        setting_controllers=setting_controllers,
         max_runs=max_runs,
         grid=tuple(grid),
         points=tuple(points),
