@@ -173,13 +173,14 @@ def test_worker_counts_are_capped_at_the_cpus_and_absurd_ones_refused(
 
 def test_the_library_caps_too_with_a_warning(monkeypatch):
     from tdcflc import processes
-    from tdcflc.sim.montecarlo import run_tasks
+    from tdcflc.gait.cost import GaitProblemSpec, ParallelGaitProblem
 
     monkeypatch.setattr(processes, "available_cpus", lambda: 1)
     with pytest.warns(UserWarning, match="more than the 1 CPUs available: using 1"):
-        assert run_tasks([], jobs=2, progress=False) == []
+        with ParallelGaitProblem(GaitProblemSpec(), workers=2) as problem:
+            assert problem.workers == 1
     with pytest.raises(ParameterError, match="between 1 and 8"):
-        run_tasks([], jobs=9, progress=False)
+        ParallelGaitProblem(GaitProblemSpec(), workers=9)
 
 
 def test_check_output_path_rules(tmp_path):

@@ -39,6 +39,13 @@ def test_reproduce_quick_end_to_end_and_refuses_to_overwrite(tmp_path, capsys):
     )
     assert (out / "report.md").exists()
     assert (out / "report.html").read_text().startswith("<!DOCTYPE html>")
+    # the Monte Carlo ran on the sweep engine: one row a run in RUN/sweep/, not a figure
+    from tdcflc.sweep import ResultStore
+
+    n_runs = sum(c["n_runs"] for e in res["experiments"].values()
+                 for st in e["settings"].values() for c in st["controllers"].values())  # fmt: skip
+    assert ResultStore(out / "sweep").table(["key"]).num_rows == n_runs == 2 * (26 + 7)
+    assert not any(f.startswith("sweep") for f in res["figures"].values())
     # the summary it ends with (issue 16): short, no colour off a terminal, from results.json
     lines = capsys.readouterr().out.strip().splitlines()
     assert 5 <= len(lines) <= 15 and "\033[" not in "".join(lines)

@@ -1,8 +1,6 @@
-"""Monte Carlo: summaries count failures, and do not depend on the number of workers."""
+"""Monte Carlo summaries count failures and average only complete runs."""
 
-import pytest
-
-from tdcflc.sim.montecarlo import Task, run_tasks, summarize
+from tdcflc.sim.montecarlo import summarize
 
 
 def _run(status, seed, rms=None, controller="tdc"):
@@ -31,15 +29,3 @@ def test_summary_counts_failures_and_averages_only_complete_runs():
     none = summarize([_run("fell", 0)])["p"]["s"]["tdc"]
     assert none["joints"] is None and none["n_fell"] == 1 and none["n_complete"] == 0
     assert none["real_time_factor"] == 10.0  # a failed run still reports its speed
-
-
-@pytest.mark.slow
-def test_two_workers_give_the_same_results_as_one():
-    tasks = [
-        Task("paper-ankle", "mbar-model", c, s, True) for c in ("tdc", "tdc-ivf") for s in (0, 1)
-    ]
-    one = run_tasks(tasks, jobs=1, progress=False)
-    two = run_tasks(tasks, jobs=2, progress=False)
-    strip = [{k: v for k, v in r.items() if k != "real_time_factor"} for r in one]
-    assert strip == [{k: v for k, v in r.items() if k != "real_time_factor"} for r in two]
-    assert [r["seed"] for r in one] == [0, 1, 0, 1]

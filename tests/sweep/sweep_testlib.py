@@ -21,9 +21,10 @@ def direct_run(setting, controller, seed, *, kp=None, duration_s=None, mbar_scal
         else dataclasses.replace(prep.options, duration_s=duration_s)
     )
     prep = dataclasses.replace(prep, preset=preset, options=options)
+    base = ex.preset_factory(prep.preset)  # run_case's default: the preset's design file
 
     def factory(name, n, *, mbar, **kw):
-        return ex.default_controller_factory(name, n, mbar=mbar * mbar_scale, **kw)
+        return base(name, n, mbar=mbar * mbar_scale, **kw)
 
     return ex.run_case(prep, setting, controller, seed, factory=factory)
 

@@ -90,8 +90,10 @@ def test_mbar_scale_disturbance_and_dt_act_as_set_by_hand():
         prep, preset=preset, options=dataclasses.replace(prep.options, duration_s=0.3)
     )
 
+    own = ex.preset_factory(preset)  # tdc-ivf without correction.*: the design file's
+
     def doubled(name, n, *, mbar, **kw):
-        return ex.default_controller_factory(name, n, mbar=2.0 * mbar, **kw)
+        return own(name, n, mbar=2.0 * mbar, **kw)
 
     _same_result(res, ex.run_case(prep, "mbar-model", "tdc-ivf", 0, factory=doubled))
     # L = 2 ms with the noise held 2 ms: the control period the controller and loop use
@@ -144,3 +146,21 @@ def test_whole_body_rows_carry_the_cop_margin_of_results_json():
     assert row["cop.min_margin_m"] == ref["min_margin_m"]
     assert row["cop.fraction_inside"] == ref["fraction_inside"]
     assert len([k for k in row if k.startswith("metric.") and k.endswith(".rms_error_rad")]) == 24
+
+
+def test_a_preset_with_a_design_file_runs_its_designs_as_run_case_does():
+    """paper-ankle's corrections are its design file's (``tdcflc tune``'s), as ``run_case``
+    runs them by default (``tdcflc reproduce``, ``tdcflc run``); a run that sets a
+    ``correction.*`` parameter runs the registry's design with it."""
+    run = _run("tdc-flc", **{"sim.duration_s": 0.3})
+    assert R.uses_design_file(ex.get_preset("paper-ankle"), "tdc-flc", {})
+    assert dict(run.values)["correction.flc_gain"] is None  # not these parameters
+    res, _ = R.simulate_run(run)
+    prep = ex.prepare("paper-ankle", False)
+    prep = dataclasses.replace(prep, options=dataclasses.replace(prep.options, duration_s=0.3))
+    _same_result(res, ex.run_case(prep, "mbar-model", "tdc-flc", 0))
+    registry = ex.run_case(prep, "mbar-model", "tdc-flc", 0, factory=ex.default_controller_factory)
+    assert not np.array_equal(res.tau_applied, registry.tau_applied)  # the file's design acts
+    set_gain = _run("tdc-flc", **{"sim.duration_s": 0.3, "correction.flc_gain": 2.0})
+    assert dict(set_gain.values)["correction.flc_gain"] == 2.0
+    assert not R.uses_design_file(prep.preset, "tdc-flc", dict(set_gain.overrides))

@@ -8,7 +8,6 @@ from importlib.resources import files
 import numpy as np
 import pytest
 
-from tdcflc.control import controller_names
 from tdcflc.errors import FileFormatError, LookupNameError, ParameterError, TdcflcError
 from tdcflc.sim import experiments as ex
 from tdcflc.sim import tuning

@@ -78,9 +78,17 @@ def test_columns_keep_their_types_across_batches(tmp_path):
     with ResultStore(tmp_path / "s", write=True) as st:
         st.write([_row("a", **{"failure.time_s": None, "error.type": None})])
         st.write([_row("b", **{"failure.time_s": 0.5, "error.type": "ValueError"})])
-    schemas = [pq.read_schema(f) for f in ResultStore(tmp_path / "s").files()]
+        # a text figure null in a whole batch (a run without servo-held joints)
+        st.write([_row("c", **{"health.servo_worst_joint": None})])
+        st.write([_row("d", **{"health.servo_worst_joint": "l_knee_pitch"})])
+    store = ResultStore(tmp_path / "s")
+    schemas = [pq.read_schema(f) for f in store.files()]
     for name in ("failure.time_s", "error.type", "seed", "controller.kp"):
-        assert len({str(s.field(name).type) for s in schemas}) == 1, name
+        assert len({str(s.field(name).type) for s in schemas if name in s.names}) == 1, name
+    worst = store.table(["key", "health.servo_worst_joint"]).to_pylist()
+    assert {r["key"]: r["health.servo_worst_joint"] for r in worst} == {
+        "a": None, "b": None, "c": None, "d": "l_knee_pitch"
+    }  # fmt: skip
 
 
 def _doc_blocks() -> list[str]:

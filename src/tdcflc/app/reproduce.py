@@ -40,6 +40,7 @@ from pathlib import Path
 from tdcflc.app import figures as figs
 from tdcflc.app.results import experiment_json, results_dict
 from tdcflc.app.summary import cop_line, summary_lines
+from tdcflc.control import controller_names
 from tdcflc.errors import ParameterError, RenderingUnavailableError, RunFolderError
 from tdcflc.files import RunDir
 from tdcflc.report.html import write_html_report
@@ -131,12 +132,18 @@ class _Experiment:
 def reproduce_spec(opts: ReproduceOptions, presets: Sequence[str]) -> SweepSpec:
     """The shipped spec of reproduce's Monte Carlo (``specs/reproduce.toml``, or
     ``reproduce-quick.toml`` with ``quick``) with ``--seeds`` and ``--experiment`` applied:
-    ``presets`` (in the order given) and seeds ``0 .. n_seeds - 1``."""
+    ``presets`` (in the order given) and seeds ``0 .. n_seeds - 1``; a controller registered
+    besides the built-ins the spec lists runs too (the settings that name theirs excepted)."""
     name = "reproduce-quick.toml" if opts.quick else "reproduce.toml"
     text = (files("tdcflc.sweep") / "specs" / name).read_text(encoding="utf-8")
     spec = parse_spec(text, where=name)
+    extra = tuple(c for c in controller_names() if c not in spec.controllers)
     changed = dataclasses.replace(
-        spec, presets=tuple(presets), seeds=tuple(range(opts.n_seeds)), source=""
+        spec,
+        presets=tuple(presets),
+        seeds=tuple(range(opts.n_seeds)),
+        controllers=spec.controllers + extra,
+        source="",
     )
     return spec if changed == spec else changed
 
@@ -163,15 +170,14 @@ def _logged_runs(spec: SweepSpec, store_dir: Path, log: _Log) -> dict[str, figs.
         rows = []
         for p, setting, c in wanted:
             run = R.resolve(p, setting, c, figs.FIGURE_SEED, {}, quick=spec.quick)
-            if run.key in stored:
-                continue
             row, result = R.execute_keeping(run)
             if result is None:
                 log(f"{p}: figure run {setting}/{c} raised: {row.get('error.message')}")
                 continue  # its row is not stored: the sweep runs it again and records it
-            row["spec"] = spec.digest
-            rows.append(row)
             logged[p][(setting, c)] = result
+            if run.key not in stored:
+                row["spec"] = spec.digest
+                rows.append(row)
         if rows:
             store.write(rows)
     return logged

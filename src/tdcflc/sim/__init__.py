@@ -17,7 +17,7 @@
   :mod:`tdcflc.sim.experiments` builds and runs them.
 - :mod:`tdcflc.sim.mbar`         the model-derived M-bar and the stance-state study.
 - :mod:`tdcflc.sim.plant`        a 1-DOF reference plant without MuJoCo.
-- :mod:`tdcflc.sim.montecarlo`   seeds across processes.
+- :mod:`tdcflc.sim.montecarlo`   one run's summary, and results.json's entries over runs.
 - :mod:`tdcflc.sim.tuning`       the corrections' design along the TV trade-off on training seeds
   (:mod:`tdcflc.sim.design_file` the file); :mod:`tdcflc.sim.families` the families as vectors,
   :mod:`tdcflc.sim.scoring` designs scored across processes, :mod:`tdcflc.sim.frontier` the

@@ -9,7 +9,7 @@ and wraps it (:class:`HardwareFactory`), so the noise, the plant and the seeds a
 preset, the same for every controller. The hardware owns the torque limit of the joints it
 drives (the run's model has the test joints' limits lifted; a condition without its own limit
 takes the setting's). Workers return small summaries (:func:`run_hardware_task`); the process
-pool is :func:`tdcflc.sim.montecarlo.run_tasks`'.
+pool is ``tdcflc hardware-study``'s (:class:`tdcflc.app.growing_pool.GrowingPool`).
 """
 
 from __future__ import annotations

@@ -304,9 +304,7 @@ class SweepSpec:
                     except ParameterError as exc:
                         raise ParameterError(f"cell {i} ({_show(cell)}), {c}: {exc}") from None
                     for s in self.settings_of(preset):
-                        if self.setting_controllers and c not in R.setting_controllers(
-                            preset, s
-                        ):
+                        if self.setting_controllers and c not in R.setting_controllers(preset, s):
                             continue
                         for seed in self.seeds:
                             r = R.make_run(rc, preset, s, c, seed, self.quick)

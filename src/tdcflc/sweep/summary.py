@@ -60,9 +60,7 @@ def row_to_run(row: Mapping) -> dict:
         }
     metrics = None
     if complete:
-        metrics = {
-            j: {m: row[f"metric.{j}.{m}"] for m in METRIC_NAMES} for j in preset.test_joints
-        }
+        metrics = {j: {m: row[f"metric.{j}.{m}"] for m in METRIC_NAMES} for j in preset.test_joints}
     health = None
     if row.get("health.failed_targets") is not None:  # the run has health figures
         health = _nested(row, "health") or {}
