@@ -495,7 +495,7 @@ def simulate_run(run: RunSpec):
     prep = dataclasses.replace(prep, preset=r.preset, options=r.options)
     # the preset's own designs (its design file's, as run_case uses them by default), or the
     # registry's with the preset's design and the run's correction.* parameters
-    own = r.preset.design_file is None or uses_design_file(r.preset, run.controller, ov)
+    own = not any(k.startswith("correction.") for k in ov)  # run_case's default factory
     base = ex.preset_factory(r.preset) if own else ex.default_controller_factory
     if r.mbar_scale != 1.0:
         factory = _scaled_factory(base, r.mbar_scale)
