@@ -20,10 +20,10 @@ import numpy as np
 from tdcflc.control import controller_names
 from tdcflc.errors import ParameterError, SimulationError, check_choice
 from tdcflc.gait import default_trajectory
-from tdcflc.gait.replay import support_feedforward
 from tdcflc.robot import RobotParams, build_model
 from tdcflc.robot.joints import JOINT_NAMES
 from tdcflc.robot.model import joint_dof_indices, joint_qpos_indices
+from tdcflc.sim import nominal as nominal_run
 from tdcflc.sim.detect import FailureCriteria
 from tdcflc.sim.factories import ControllerFactory, default_controller_factory
 from tdcflc.sim.health import HealthTargets, SoleHeights, failed_targets, plant_health
@@ -139,100 +139,6 @@ def prepare(preset_name: str, quick: bool = False) -> Prepared:
     return prepare_with(preset, default_trajectory(preset.trajectory), quick=quick)
 
 
-SETTLE_S = 0.2
-"""How long the first pose is held to find where the feet rest on the floor [s]."""
-MBAR_SKIP_S = 0.02
-"""The first part of the nominal run left out of the M-bar samples [s] (the feet settling)."""
-
-
-def _feedforward(model, traj, ref: Reference) -> np.ndarray:
-    """The plan's joint torques (T, n) in the reference's column order: inverse dynamics with the
-    ground wrench on the planned support feet (``gait.replay.support_feedforward``)."""
-    tau = support_feedforward(model, traj)  # columns in the model's joint order (JOINT_NAMES)
-    out = np.zeros((ref.t_s.size, len(ref.joint_names)))
-    for c, j in enumerate(ref.joint_names):
-        if j in JOINT_NAMES:
-            out[:, c] = tau[:, JOINT_NAMES.index(j)]
-    return out
-
-
-def _nominal_groups(preset, ref: Reference, gains) -> tuple[Reference, list[ControlGroup]]:
-    """Every joint under the feed-forward servo (the test joints too, their springs' torque
-    added to the feed-forward): the plan as this plant realizes it without any disturbance."""
-    tau = np.array(ref.tau_ff_nm, dtype=float)
-    for j, (k, b) in preset.spring.items():
-        c = ref.column(j)
-        tau[:, c] += k * (ref.q[:, c] - ref.q[0, c]) + b * ref.qd[:, c]
-    nominal_ref = dataclasses.replace(ref, tau_ff_nm=tau)
-    servo = PDServo(len(JOINT_NAMES), gains)
-    return nominal_ref, [
-        ControlGroup(joints=JOINT_NAMES, controller=servo, feedforward=True, label="nominal")
-    ]
-
-
-def _settled_start(model, ref: Reference, preset, qpos0, qvel0) -> np.ndarray:
-    """``qpos0`` with the base lowered by how far the robot sinks into the floor when its first
-    pose is held (``SETTLE_S``): the run then starts with the feet loaded, not falling onto the
-    floor (the plan's soles sit exactly on z = 0)."""
-    n = round(SETTLE_S / 1e-3) + 1
-    hold = Reference(
-        t_s=np.arange(n) * 1e-3,
-        joint_names=ref.joint_names,
-        q=np.repeat(ref.q[:1], n, axis=0),
-        qd=np.zeros((n, len(ref.joint_names))),
-        qdd=np.zeros((n, len(ref.joint_names))),
-        tau_ff_nm=np.repeat(np.asarray(ref.tau_ff_nm)[:1], n, axis=0),
-    )
-    hold_ref, groups = _nominal_groups(preset, hold, preset.servo)
-    zero = np.zeros_like(qvel0)
-    r = simulate(model, hold_ref, groups, rng=np.random.default_rng(0), initial_qpos=qpos0,
-                 initial_qvel=zero, options=SimOptions(foot_geoms=None))  # fmt: skip
-    if not r.complete:
-        raise SimulationError(f"the first pose does not stand when held: {r.failure}")
-    out = qpos0.copy()
-    out[2] += float(r.qpos[-1, 2] - qpos0[2])
-    return out
-
-
-def _states_in_contact(model, run: SimResult, every_s: float, *, strict: bool):
-    """States of ``run`` every ``every_s`` (after ``MBAR_SKIP_S``) whose planned support feet all
-    touch the floor: (qpos, qvel, ctrl, support codes, times, number dropped). ``strict``: a
-    state without that contact raises (the nominal run must always have it)."""
-    from tdcflc.sim.mbar import sole_contacts
-
-    jv = joint_dof_indices(model)
-    cols = [run.index(j) for j in JOINT_NAMES]
-    acts = [actuator_of(model, joint_id(model, j), j) for j in JOINT_NAMES]
-    data = mujoco.MjData(model)
-    step = max(1, round(every_s / run.dt_s))
-    keep, dropped = [], 0
-    for k in range(max(1, round(MBAR_SKIP_S / run.dt_s)), run.n_done, step):
-        qvel = np.zeros(model.nv)
-        mujoco.mj_differentiatePos(model, qvel, run.dt_s, run.qpos[k - 1], run.qpos[k])
-        qvel[jv] = run.qd[k, cols]
-        data.qpos[:] = run.qpos[k]
-        data.qvel[:] = qvel
-        mujoco.mj_forward(model, data)
-        nl, nr = sole_contacts(model, data)
-        code = int(run.support_planned[k])
-        need = {1: (nl,), 2: (nr,)}.get(code, (nl, nr))
-        if min(need) == 0:
-            if strict:
-                raise SimulationError(
-                    f"the nominal run at t = {k * run.dt_s:.3f} s has a planned support foot "
-                    f"without contact (left {nl}, right {nr} contacts)"
-                )
-            dropped += 1
-            continue
-        ctrl = np.zeros(model.nu)
-        ctrl[acts] = run.tau_applied[k, cols]
-        keep.append((run.qpos[k].copy(), qvel, ctrl, code, k * run.dt_s))
-    if not keep:
-        raise SimulationError("no state of the run has its planned support feet in contact")
-    q, v, c, sup, t = zip(*keep, strict=True)
-    return np.array(q), np.array(v), np.array(c), np.array(sup), np.array(t), dropped
-
-
 def prepare_with(preset: ExperimentPreset, traj, *, quick: bool = False) -> Prepared:
     """Build the shared set-up of ``preset`` on the trajectory ``traj`` (a
     :class:`tdcflc.gait.Trajectory`): models, the reference with its inverse-dynamics torques,
@@ -241,7 +147,7 @@ def prepare_with(preset: ExperimentPreset, traj, *, quick: bool = False) -> Prep
     ref = Reference.from_trajectory(traj)
     params = _robot_params(preset)
     base_model = build_model(params)
-    ref = dataclasses.replace(ref, tau_ff_nm=_feedforward(base_model, traj, ref))
+    ref = dataclasses.replace(ref, tau_ff_nm=nominal_run.feedforward(base_model, traj, ref))
 
     qidx = [ref.column(j) for j in JOINT_NAMES]
     nq, nv = base_model.nq, base_model.nv
@@ -266,7 +172,7 @@ def prepare_with(preset: ExperimentPreset, traj, *, quick: bool = False) -> Prep
         models[lim] = m
     model = models[limits[0]]
     if free:
-        qpos0 = _settled_start(model, ref, preset, qpos0, qvel0)
+        qpos0 = nominal_run.settled_start(model, ref, preset, qpos0, qvel0)
 
     # The plan's sole heights, and the nominal run: every joint following the plan.
     sole_heights = SoleHeights(model)
@@ -277,7 +183,7 @@ def prepare_with(preset: ExperimentPreset, traj, *, quick: bool = False) -> Prep
         plan_qpos[:, 3:7] = np.asarray(traj.base_quat)
     plan_qpos[:, jq] = ref.q[:, qidx]
     planned = sole_heights(plan_qpos)
-    nominal_ref, groups = _nominal_groups(preset, ref, preset.servo)
+    nominal_ref, groups = nominal_run.nominal_groups(preset, ref, preset.servo)
     nominal = simulate(model, nominal_ref, groups, rng=np.random.default_rng(0),
                        initial_qpos=qpos0, initial_qvel=qvel0)  # fmt: skip
     if not nominal.complete:
@@ -301,7 +207,7 @@ def prepare_with(preset: ExperimentPreset, traj, *, quick: bool = False) -> Prep
             simulate(model, nominal_ref, groups, rng=np.random.default_rng(seed),
                      disturbances=preset.disturbances, initial_qpos=qpos0, initial_qvel=qvel0)
         )  # fmt: skip
-    states = [_states_in_contact(model, r, preset.mbar_sample_every_s, strict=i == 0)
+    states = [nominal_run.states_in_contact(model, r, preset.mbar_sample_every_s, strict=i == 0)
               for i, r in enumerate(runs)]  # fmt: skip
     parts = zip(*[s[:5] for s in states], strict=True)
     qpos_s, qvel_s, ctrl_s, sup_s, t_s = (np.concatenate(x) for x in parts)

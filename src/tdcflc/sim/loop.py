@@ -26,6 +26,11 @@ tick. Contact forces and the centre of pressure are computed every ``contact_log
 latency, a control period of several physics ticks, a current loop, a position-only servo) acts
 between stages 1 and 2 from inside a group's controller
 (:class:`~tdcflc.sim.hardware.HardwareInterface`), so this loop has no hook for it.
+
+The module is longer than the project's 400-line mark because :class:`ClosedLoop` is one object
+whose constructor validates a run and lays out every buffer that the hot path
+(:meth:`ClosedLoop.advance`) binds to locals once per call; split, one run's state would be
+spread over modules that each depend on the other's buffer layout.
 """
 
 from __future__ import annotations
