@@ -39,6 +39,13 @@ def test_reproduce_quick_end_to_end_and_refuses_to_overwrite(tmp_path, capsys):
     )
     assert (out / "report.md").exists()
     assert (out / "report.html").read_text().startswith("<!DOCTYPE html>")
+    # the Monte Carlo ran on the sweep engine: one row a run in RUN/sweep/, not a figure
+    from tdcflc.sweep import ResultStore
+
+    n_runs = sum(c["n_runs"] for e in res["experiments"].values()
+                 for st in e["settings"].values() for c in st["controllers"].values())  # fmt: skip
+    assert ResultStore(out / "sweep").table(["key"]).num_rows == n_runs == 2 * (26 + 7)
+    assert not any(f.startswith("sweep") for f in res["figures"].values())
     # the summary it ends with (issue 16): short, no colour off a terminal, from results.json
     lines = capsys.readouterr().out.strip().splitlines()
     assert 5 <= len(lines) <= 15 and "\033[" not in "".join(lines)
@@ -150,7 +157,7 @@ def test_a_run_folder_removed_during_the_run_fails_loudly(tmp_path, monkeypatch,
         shutil.rmtree(run.path)  # another process deletes the .partial folder
 
     monkeypatch.setattr("tdcflc.app.figures.fis_figures", remove_it)
-    monkeypatch.setattr(rp, "_monte_carlo", lambda opts, log: {})
+    monkeypatch.setattr(rp, "_monte_carlo", lambda opts, log, run: {})
     out = tmp_path / "run"
     assert main(["reproduce", "--quick", "--out", str(out), "--no-progress"]) == 1
     assert "disappeared" in capsys.readouterr().err
