@@ -14,7 +14,8 @@
 - :mod:`tdcflc.sim.detect`       fall and divergence criteria.
 - :mod:`tdcflc.sim.metrics`      RMS / max error, RMS torque, torque total variation.
 - :mod:`tdcflc.sim.presets`      the presets ``paper-ankle`` and ``whole-body`` (data);
-  :mod:`tdcflc.sim.experiments` builds and runs them.
+  :mod:`tdcflc.sim.experiments` builds and runs them (:mod:`tdcflc.sim.nominal` the nominal
+  run: feed-forward, settled start, the states in contact).
 - :mod:`tdcflc.sim.mbar`         the model-derived M-bar and the stance-state study.
 - :mod:`tdcflc.sim.plant`        a 1-DOF reference plant without MuJoCo.
 - :mod:`tdcflc.sim.montecarlo`   one run's summary, and results.json's entries over runs.
