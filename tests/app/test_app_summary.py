@@ -76,3 +76,36 @@ def test_quiet_prints_only_the_folder_and_the_verdicts(tmp_path):
     assert lines[0] == str(tmp_path)
     assert len(lines) == 4  # the paper's ratio and the two matched-chattering comparisons
     assert not any(ln.startswith(("falls", "plant", "report")) for ln in lines)
+
+
+def test_the_health_line_counts_the_reversal_target_as_report_md_does(tmp_path):
+    def with_reversals(rate):
+        res = _results()
+        h = {
+            "failed_targets": {},
+            "n_runs": 2,
+            "joints": {
+                "l_ankle_pitch": {
+                    "reversal_rate": {"mean": rate},
+                    "reference_reversal_rate": {"mean": 0.0007},
+                }
+            },
+        }
+        res["experiments"]["paper-ankle"]["settings"]["mbar-model"]["controllers"]["tdc"][
+            "health"
+        ] = h
+        return res
+
+    # 10 x 0.07 % + 1 % = 1.7 % of ticks is the bound: 11.7 % misses it, 0.1 % does not
+    line = next(
+        ln
+        for ln in summary_lines(with_reversals(0.117), tmp_path)
+        if ln.startswith("plant health, paper-ankle")
+    )
+    assert "missed: mbar-model reversals (all)" in line
+    line = next(
+        ln
+        for ln in summary_lines(with_reversals(0.001), tmp_path)
+        if ln.startswith("plant health, paper-ankle")
+    )
+    assert "every setting meets them" in line

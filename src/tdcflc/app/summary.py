@@ -13,6 +13,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from tdcflc.report.health import missed_targets
+
 GREEN, RED, BOLD, RESET = "\033[32m", "\033[31m", "\033[1m", "\033[0m"
 
 PAPER_SETTING = "mbar-model"
@@ -157,9 +159,10 @@ def health_lines(results: Mapping[str, Any], paint: _Paint) -> list[str]:
     out = []
     for name, exp in (results.get("experiments") or {}).items():
         missed: dict[str, dict[str, list[str]]] = {}
+        constant = list((exp.get("plant") or {}).get("constant_reference_joints") or [])
         for set_name, st in (exp.get("settings") or {}).items():
             for ctrl, c in (st.get("controllers") or {}).items():
-                for target in (c.get("health") or {}).get("failed_targets") or {}:
+                for target in missed_targets(c.get("health") or {}, constant):
                     missed.setdefault(set_name, {}).setdefault(target, []).append(ctrl)
         nominal = ((exp.get("plant") or {}).get("nominal") or {}).get("failed_targets") or []
         head = f"plant health, {name}: nominal run " + paint.verdict(

@@ -53,6 +53,18 @@ def joint_reversals(h: Mapping, constant: Sequence[str]) -> dict[str, float | No
     return out
 
 
+def missed_targets(h: Mapping, constant: Sequence[str]) -> dict[str, int]:
+    """Target name -> number of runs that miss it, over a controller's health summary: the
+    run-level targets (``failed_targets``) and the reversal target (a joint reversing more than
+    10x its reference's rate + 1 % of ticks; judged on the means over the runs, so counted as
+    every run). The one reading of the targets that report.md and the terminal summary share."""
+    failed = dict(_mapping(h.get("failed_targets"), "failed_targets"))
+    rv = joint_reversals(h, constant)
+    if rv and rv["excess"] is not None and rv["excess"] > 0:
+        failed["reversals"] = failed.get("reversals", 0) or h.get("n_runs")
+    return failed
+
+
 def _targets(t: Mapping) -> str:
     return (
         f"targets: planned support foot loaded (> {t.get('contact_threshold_n', 1)} N) on ≥ "
@@ -109,9 +121,7 @@ def plant_health_section(results: Mapping[str, Any]) -> list[str]:
                     rows.append((_code(set_name), _code(ctrl), *[_DASH] * 9))
                     continue
                 rv = joint_reversals(h, constant)
-                failed = dict(_mapping(h.get("failed_targets"), "failed_targets"))
-                if rv and rv["excess"] is not None and rv["excess"] > 0:
-                    failed["reversals"] = failed.get("reversals", 0) or h.get("n_runs")
+                failed = missed_targets(h, constant)
                 n = h.get("n_runs", "?")
                 miss = ", ".join(f"{k} ({v}/{n}) ✗" for k, v in failed.items()) or "none"
                 servo = _stat(h, "servo_rms_max_rad", "max")
