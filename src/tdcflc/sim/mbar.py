@@ -173,7 +173,10 @@ def mbar_report(armatures=(0.005, 0.02, 0.045), *, params: RobotParams | None = 
             mu, vec = np.linalg.eig(A @ np.diag(D))
             k = int(np.argmax(np.abs(mu)))
             share = np.abs(vec[:, k]) / np.max(np.abs(vec[:, k]))
-            top = tuple(JOINT_NAMES[i] for i in np.argsort(-share)[:4] if share[i] > 0.3)
+            # largest share first; shares equal to 3 digits (left / right of a symmetric pose)
+            # in the model's joint order, so the order does not hang on MuJoCo's last bits
+            order = np.lexsort((np.arange(share.size), -np.round(share, 3)))
+            top = tuple(JOINT_NAMES[i] for i in order[:4] if share[i] > 0.3)
             rows.append(
                 MbarRow(
                     state=st.name,
