@@ -34,12 +34,14 @@ import time
 import uuid
 from pathlib import Path
 
+import dask
 import psutil
 from distributed import Client, LocalCluster
 
 from _results import write_section
 from tdcflc.sim import experiments as ex
 from tdcflc.sweep import run_sweep, spec_from_dict
+from tdcflc.sweep.executors import WORKER_CONFIG, worker_config_yaml
 
 CONTROLLER = "tdc-flc"
 
@@ -63,24 +65,30 @@ def _direct(seeds) -> None:
 
 
 def _local(n: int):
-    cluster = LocalCluster(
-        n_workers=n,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address="127.0.0.1:0",
-    )
+    """A LocalCluster as the dask executor starts one (its WORKER_CONFIG)."""
+    with dask.config.set(WORKER_CONFIG):
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",
+        )
     return cluster, Client(cluster)
 
 
 def _external(tmp: Path):
     """`dask scheduler` and `dask worker --nworkers 2` as separate processes over TCP."""
     sched_file = tmp / "scheduler.json"
+    conf = tmp / "dask-config"  # the workers get the dask executor's settings, as documented
+    conf.mkdir(exist_ok=True)
+    (conf / "tdcflc.yaml").write_text(worker_config_yaml())
+    env = {**os.environ, "DASK_CONFIG": str(conf)}
     log = open(tmp / "cluster.log", "w")  # closed with the processes
     sched = subprocess.Popen(
         [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
          "--port", "0", "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(sched_file)],
-        stdout=log, stderr=log,
+        stdout=log, stderr=log, env=env,
     )  # fmt: skip
     deadline = time.monotonic() + 60
     while not sched_file.exists() and time.monotonic() < deadline:
@@ -89,7 +97,7 @@ def _external(tmp: Path):
     worker = subprocess.Popen(
         [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "2",
          "--nthreads", "1", "--no-dashboard"],
-        stdout=log, stderr=log,
+        stdout=log, stderr=log, env=env,
     )  # fmt: skip
     return address, (sched, worker, log)
 

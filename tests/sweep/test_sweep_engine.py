@@ -230,3 +230,25 @@ def test_an_unreachable_scheduler_is_a_clear_error_within_the_timeout(tmp_path):
             scheduler=address,
             progress=False,
         )
+
+
+def test_the_executors_local_cluster_gives_its_workers_the_quiet_settings(tmp_path):
+    """The workers of the LocalCluster the dask executor starts run with WORKER_CONFIG (no
+    sampling profiler, slow monitors, no malloc-trim environment), and worker_config_yaml()
+    is that configuration as Dask reads it from a file."""
+    from tdcflc.sweep.executors import WORKER_CONFIG, DaskExecutor, worker_config_yaml
+
+    keys = list(WORKER_CONFIG)
+
+    def seen():
+        return {k: dask.config.get(k) for k in keys}, os.environ.get("MALLOC_TRIM_THRESHOLD_")
+
+    with DaskExecutor(n_workers=1) as ex:
+        (got, malloc_trim), *_ = ex.client.run(seen).values()
+    assert got == WORKER_CONFIG and malloc_trim is None
+    assert (
+        dask.config.get("distributed.worker.profile.enabled") is True
+    )  # the client's own: unchanged
+    (tmp_path / "tdcflc.yaml").write_text(worker_config_yaml())
+    from_file = dask.config.collect(paths=[str(tmp_path)], env={})
+    assert {k: dask.config.get(k, config=from_file) for k in keys} == WORKER_CONFIG

@@ -40,6 +40,40 @@ TASK_SECONDS = 2.0
 """Work [s] the Dask executor puts in one task once it knows how long a run takes."""
 MAX_CHUNK = 16
 """Most runs in one Dask task."""
+WORKER_CONFIG: dict[str, object] = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "10s",
+    "distributed.worker.memory.monitor-interval": "10s",
+    "distributed.nanny.pre-spawn-environ": {
+        "OMP_NUM_THREADS": 1,
+        "MKL_NUM_THREADS": 1,
+        "OPENBLAS_NUM_THREADS": 1,
+    },
+}
+"""Dask settings of the LocalCluster this executor starts (workers inherit them): the sampling
+profiler, the GIL and event-loop monitors at their defaults (every 10-20 ms) and glibc's
+``MALLOC_TRIM_THRESHOLD_`` made a paper-ankle run ~8 % slower inside a worker than in a plain
+process; with these it runs as fast (docs/sweep.md "Speed"). The dashboard still works; its
+profile page is then empty. Workers you start yourself (``--scheduler``) keep their own
+configuration: give them the same keys (:func:`worker_config_yaml`)."""
+
+
+def worker_config_yaml() -> str:
+    """:data:`WORKER_CONFIG` as a Dask YAML configuration file, for workers you start yourself:
+    ``python -c "from tdcflc.sweep.executors import worker_config_yaml as y; print(y())" >
+    ~/.config/dask/tdcflc.yaml`` on each machine (or a folder named by ``DASK_CONFIG``)."""
+    import yaml  # a dependency of dask
+
+    nested: dict = {}
+    for dotted, value in WORKER_CONFIG.items():
+        *path, last = dotted.split(".")
+        node = nested
+        for key in path:
+            node = node.setdefault(key, {})
+        node[last] = value
+    return yaml.safe_dump(nested, sort_keys=True)
 
 
 def _killed_row(run: R.RunSpec, exc: BaseException) -> dict:
@@ -183,13 +217,16 @@ class DaskExecutor:
         from distributed import Client, LocalCluster
 
         if self.client is None and self.scheduler is None:
-            self.cluster = LocalCluster(
-                n_workers=self.n_local,
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address="127.0.0.1:0",
-            )
+            import dask
+
+            with dask.config.set(WORKER_CONFIG):
+                self.cluster = LocalCluster(
+                    n_workers=self.n_local,
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address="127.0.0.1:0",
+                )
             self.client = Client(self.cluster)
         elif self.client is None:
             try:
