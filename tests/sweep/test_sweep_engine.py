@@ -243,9 +243,13 @@ def test_the_executors_local_cluster_gives_its_workers_the_quiet_settings(tmp_pa
     def seen():
         return {k: dask.config.get(k) for k in keys}, os.environ.get("MALLOC_TRIM_THRESHOLD_")
 
+    # a nanny writes its pre-spawn environment into this process's os.environ (distributed's
+    # nanny.py), so an earlier default cluster in the same process leaves one for later workers:
+    # the executor's config must add none of its own
+    before = os.environ.get("MALLOC_TRIM_THRESHOLD_")
     with DaskExecutor(n_workers=1) as ex:
         (got, malloc_trim), *_ = ex.client.run(seen).values()
-    assert got == WORKER_CONFIG and malloc_trim is None
+    assert got == WORKER_CONFIG and malloc_trim == before
     assert (
         dask.config.get("distributed.worker.profile.enabled") is True
     )  # the client's own: unchanged

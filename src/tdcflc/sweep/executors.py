@@ -57,7 +57,9 @@ profiler, the GIL and event-loop monitors at their defaults (every 10-20 ms) and
 ``MALLOC_TRIM_THRESHOLD_`` made a paper-ankle run ~8 % slower inside a worker than in a plain
 process; with these it runs as fast (docs/sweep.md "Speed"). The dashboard still works; its
 profile page is then empty. Workers you start yourself (``--scheduler``) keep their own
-configuration: give them the same keys (:func:`worker_config_yaml`)."""
+configuration: give them the same keys (:func:`worker_config_yaml`). A nanny also writes its
+pre-spawn environment into the client process's ``os.environ`` and an existing value wins, so
+after a default cluster in the same process later workers still get ``MALLOC_TRIM_THRESHOLD_``."""
 
 
 def worker_config_yaml() -> str:
