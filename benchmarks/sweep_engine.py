@@ -126,7 +126,7 @@ def _store_read(tmp: Path, n_batches: int = 500, rows: int = 20) -> tuple[float,
     """Write ``n_batches`` batches of ``rows`` rows of the real columns (a paper-ankle row),
     then read them back: (write, read every column, read the keys) [s], and the columns."""
     from tdcflc.sweep import ResultStore
-    from tdcflc.sweep.runs import execute
+    from tdcflc.sweep.rows import execute
 
     template = execute(_spec([0]).expand()[0])
     store = tmp / "many"

@@ -9,6 +9,7 @@ import pytest
 from sweep_testlib import direct_run
 
 from tdcflc.sim import experiments as ex
+from tdcflc.sweep import rows as W
 from tdcflc.sweep import runs as R
 
 
@@ -23,7 +24,7 @@ def _same_result(a, b) -> None:
 
 
 def test_a_row_holds_the_results_metrics_bit_for_bit():
-    row = R.execute(_run(**{"sim.duration_s": 0.4, "controller.kp": 80.0}))
+    row = W.execute(_run(**{"sim.duration_s": 0.4, "controller.kp": 80.0}))
     ref = direct_run("mbar-model", "tdc-ivf", 0, kp=80.0, duration_s=0.4)
     assert row["status"] == "complete" and ref.complete
     for j, metrics in ref.metrics(ex.get_preset("paper-ankle").test_joints).items():
@@ -36,7 +37,7 @@ def test_a_row_holds_the_results_metrics_bit_for_bit():
 
 
 def test_a_diverged_run_is_a_normal_row_with_its_failure():
-    row = R.execute(_run("tdc", "mbar-paper", **{"sim.duration_s": 0.4}))
+    row = W.execute(_run("tdc", "mbar-paper", **{"sim.duration_s": 0.4}))
     ref = direct_run("mbar-paper", "tdc", 0, duration_s=0.4)
     assert ref.status == "diverged" and row["status"] == "diverged"
     assert row["failure.kind"] == ref.failure.kind and row["failure.joint"] == ref.failure.joint
@@ -48,7 +49,7 @@ def test_a_diverged_run_is_a_normal_row_with_its_failure():
 
 
 def test_a_run_that_raises_is_an_error_row_with_a_traceback_summary():
-    row = R.execute(_run(**{"disturbance.noise_sample_time_s": 0.0015, "sim.duration_s": 0.2}))
+    row = W.execute(_run(**{"disturbance.noise_sample_time_s": 0.0015, "sim.duration_s": 0.2}))
     assert row["status"] == "error" and row["error.type"] == "ParameterError"
     assert "noise_sample_time_s=0.0015" in row["error.message"]
     tb = row["error.traceback"]
@@ -69,18 +70,18 @@ def test_parameters_left_out_for_a_controller_change_none_of_its_numbers():
             dataclasses.replace(_run(controller), overrides=((name, v), ("sim.duration_s", 0.3)))
             for v in (a, b)
         ]
-        (ra, _), (rb, _) = (R.simulate_run(r) for r in runs)
+        (ra, _), (rb, _) = (W.simulate_run(r) for r in runs)
         _same_result(ra, rb)
         # ... and a parameter that acts does change them
     (r1, _), (r2, _) = (
-        R.simulate_run(_run(**{"correction.ivf_gain": g, "sim.duration_s": 0.3}))
+        W.simulate_run(_run(**{"correction.ivf_gain": g, "sim.duration_s": 0.3}))
         for g in (10.0, 1000.0)
     )
     assert not np.array_equal(r1.q, r2.q)
 
 
 def test_mbar_scale_disturbance_and_dt_act_as_set_by_hand():
-    res, _ = R.simulate_run(
+    res, _ = W.simulate_run(
         _run(**{"mbar.scale": 2.0, "disturbance.coulomb_nm": 1.0, "sim.duration_s": 0.3})
     )
     prep = ex.prepare("paper-ankle", False)
@@ -97,7 +98,7 @@ def test_mbar_scale_disturbance_and_dt_act_as_set_by_hand():
 
     _same_result(res, ex.run_case(prep, "mbar-model", "tdc-ivf", 0, factory=doubled))
     # L = 2 ms with the noise held 2 ms: the control period the controller and loop use
-    res2, prep2 = R.simulate_run(
+    res2, prep2 = W.simulate_run(
         _run(
             **{
                 "sim.control_dt_s": 0.002,
@@ -111,7 +112,7 @@ def test_mbar_scale_disturbance_and_dt_act_as_set_by_hand():
 
 
 def test_a_prepare_parameter_rebuilds_the_set_up():
-    _, prep = R.simulate_run(_run(**{"mbar.margin": 0.5, "sim.duration_s": 0.1}))
+    _, prep = W.simulate_run(_run(**{"mbar.margin": 0.5, "sim.duration_s": 0.1}))
     default = ex.prepare("paper-ankle", False)
     ref = ex.prepare_with(dataclasses.replace(default.preset, mbar_margin=0.5), default.trajectory)
     np.testing.assert_array_equal(prep.mbar_model, ref.mbar_model)
@@ -120,7 +121,7 @@ def test_a_prepare_parameter_rebuilds_the_set_up():
 
 def test_flattening_is_generic_new_figures_become_columns():
     out: dict = {}
-    R._flat(
+    W._flat(
         "health", {"support": {"loaded_fraction": 0.9, "ok": True}, "n": 3, "trace": [1, 2]}, out
     )
     assert out == {
@@ -139,8 +140,8 @@ def test_whole_body_rows_carry_the_cop_margin_of_results_json():
     from tdcflc.sim.balance import cop_support_margin
 
     run = R.resolve("whole-body", "mbar-model", "tdc", 0, {"sim.duration_s": 0.3}, quick=True)
-    row = R.execute(run)
-    res, prep = R.simulate_run(run)
+    row = W.execute(run)
+    res, prep = W.simulate_run(run)
     ref = cop_support_margin(prep.model_by_limit[2.5], res)
     assert row["status"] == "complete"
     assert row["cop.min_margin_m"] == ref["min_margin_m"]
@@ -155,7 +156,7 @@ def test_a_preset_with_a_design_file_runs_its_designs_as_run_case_does():
     run = _run("tdc-flc", **{"sim.duration_s": 0.3})
     assert R.uses_design_file(ex.get_preset("paper-ankle"), "tdc-flc", {})
     assert dict(run.values)["correction.flc_gain"] is None  # not these parameters
-    res, _ = R.simulate_run(run)
+    res, _ = W.simulate_run(run)
     prep = ex.prepare("paper-ankle", False)
     prep = dataclasses.replace(prep, options=dataclasses.replace(prep.options, duration_s=0.3))
     _same_result(res, ex.run_case(prep, "mbar-model", "tdc-flc", 0))

@@ -20,6 +20,11 @@ for the whole run, written as ``<name>.partial`` and renamed when complete
 (:class:`tdcflc.files.RunDir`); an existing folder is never replaced unless ``overwrite``.
 A stage that fails is recorded and the others go on (exit code 4), except a lost run folder
 (:class:`~tdcflc.errors.RunFolderError`), which ends the run at once.
+
+The module is longer than the project's 400-line mark: it is the command's stages in order,
+each a short call of the parts' functions sharing the run folder, the options and the stage log;
+the figures and the results assembly are already their own modules (:mod:`tdcflc.app.figures`,
+:mod:`tdcflc.app.results`).
 """
 
 from __future__ import annotations
@@ -156,6 +161,7 @@ def _logged_runs(spec: SweepSpec, store_dir: Path, log: _Log) -> dict[str, figs.
     """The runs the figures show (:data:`figures.LOGGED_RUNS`, seed ``FIGURE_SEED``),
     simulated here with their logs; their rows go into the store first, so the sweep skips
     them and nothing is simulated twice (the store keeps no logs)."""
+    from tdcflc.sweep import rows as W
     from tdcflc.sweep import runs as R
 
     wanted = [
@@ -170,7 +176,7 @@ def _logged_runs(spec: SweepSpec, store_dir: Path, log: _Log) -> dict[str, figs.
         rows = []
         for p, setting, c in wanted:
             run = R.resolve(p, setting, c, figs.FIGURE_SEED, {}, quick=spec.quick)
-            row, result = R.execute_keeping(run)
+            row, result = W.execute_keeping(run)
             if result is None:
                 log(f"{p}: figure run {setting}/{c} raised: {row.get('error.message')}")
                 continue  # its row is not stored: the sweep runs it again and records it

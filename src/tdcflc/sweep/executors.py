@@ -31,6 +31,7 @@ from typing import Literal
 
 from tdcflc.errors import ClusterError, ParameterError
 from tdcflc.processes import stop_pool, worker_setup
+from tdcflc.sweep import rows as W
 from tdcflc.sweep import runs as R
 
 ExecutorName = Literal["dask", "processes", "serial"]
@@ -81,7 +82,7 @@ def worker_config_yaml() -> str:
 def _killed_row(run: R.RunSpec, exc: BaseException) -> dict:
     """The row of a run that killed every worker it was given (Dask's KilledWorker)."""
     return {
-        **R.row_head(run, {**R.identity(), "host": "?", "pid": "killed"}),
+        **W.row_head(run, {**W.identity(), "host": "?", "pid": "killed"}),
         "status": "error",
         "error.type": type(exc).__name__,
         "error.message": str(exc)[:2000],
@@ -106,7 +107,7 @@ class SerialExecutor:
 
     def imap_unordered(self, runs: Iterable[R.RunSpec]) -> Iterator[dict]:
         for run in runs:
-            yield R.execute(run)
+            yield W.execute(run)
 
 
 class ProcessExecutor:
@@ -141,7 +142,7 @@ class ProcessExecutor:
         try:
             while True:
                 for run in it:
-                    pending.add(self._pool.submit(R.execute, run))
+                    pending.add(self._pool.submit(W.execute, run))
                     if len(pending) >= window:
                         break
                 if not pending:
@@ -190,7 +191,7 @@ class DaskExecutor:
         self.n_local = _workers(n_workers) if scheduler is None and client is None else None
         self.timeout_s = float(connect_timeout_s)
         self.cluster = None
-        self.expected = R.identity()
+        self.expected = W.identity()
         self.workers: dict[str, dict] = {}
 
     @property
@@ -260,7 +261,7 @@ class DaskExecutor:
         except TypeError:  # an older distributed: no n_workers, every worker listed
             info = self.client.scheduler_info()["workers"]
         try:
-            ids = self.client.run(R.identity)
+            ids = self.client.run(W.identity)
         except Exception as exc:
             raise ClusterError(
                 f"the workers of {self.client.scheduler.address} could not report their "
@@ -321,7 +322,7 @@ class DaskExecutor:
         def submit():
             c = chunk()
             f = self.client.submit(
-                R.execute_many,
+                W.execute_many,
                 c,
                 self.expected,
                 key=f"tdcflc-runs-{next(counter)}-{len(c)}x-{c[0].key[:16]}",

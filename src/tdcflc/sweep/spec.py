@@ -28,6 +28,10 @@ seed = 7
 The cells are the grid's product, then the points, then the random samples (a union: a cell
 that appears twice runs once); every cell runs for every preset, setting, controller and seed.
 The parameters are :data:`tdcflc.sweep.runs.PARAMETERS` (``tdcflc sweep params`` lists them).
+
+The module is longer than the project's 400-line mark because it is the whole validation of a
+spec, done before any work: every key's check and error message (naming the key and the valid
+choices) in one place, so that a spec is refused or accepted as a whole.
 """
 
 from __future__ import annotations
