@@ -126,7 +126,7 @@ def test_the_documented_queries_run_on_a_store(tmp_path):
 
 
 def test_the_docs_name_every_parameter():
-    from tdcflc.sweep.runs import PARAMETER_NAMES
+    from tdcflc.sweep.params import PARAMETER_NAMES
 
     text = DOCS.read_text(encoding="utf-8")
     missing = [p for p in PARAMETER_NAMES if f"`{p}`" not in text]

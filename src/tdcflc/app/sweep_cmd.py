@@ -158,7 +158,7 @@ def _report(args) -> int:
 
 
 def _params(args) -> int:
-    from tdcflc.sweep.runs import PARAMETERS
+    from tdcflc.sweep.params import PARAMETERS
 
     for p in PARAMETERS.values():
         only = f" (only {', '.join(p.controllers)})" if p.controllers else ""

@@ -9,7 +9,8 @@
 """
 
 from tdcflc.sweep.engine import SweepOutcome, run_sweep
-from tdcflc.sweep.runs import PARAMETERS, RunSpec
+from tdcflc.sweep.params import PARAMETERS
+from tdcflc.sweep.runs import RunSpec
 from tdcflc.sweep.spec import SweepSpec, load_spec, parse_spec, spec_from_dict
 from tdcflc.sweep.store import VOLATILE_COLUMNS, ResultStore
 

@@ -26,7 +26,8 @@ from pathlib import Path
 from tdcflc import __version__
 from tdcflc.gait import default_trajectory
 from tdcflc.sim import experiments as ex
-from tdcflc.sweep.runs import PARAMETERS, RunSpec, apply_overrides, preset_base
+from tdcflc.sweep.params import PARAMETERS
+from tdcflc.sweep.runs import RunSpec, apply_overrides, preset_base
 
 
 @functools.lru_cache(maxsize=8)

@@ -36,129 +36,14 @@ from tdcflc.sim import experiments as ex
 from tdcflc.sim.detect import FailureCriteria
 from tdcflc.sim.disturbances import JointDisturbance
 from tdcflc.sim.options import SimOptions
-
-TDC_FAMILY = ("tdc", "tdc-ivf", "tdc-tsm", "tdc-flc", "tdc-flc-paper")
-FLC = ("tdc-flc", "tdc-flc-paper")
-KNOWN = ("pd", *TDC_FAMILY)
-"""The built-in controllers, whose use of each parameter is known (and tested); a controller
-registered by the user is given every parameter."""
-
-
-@dataclass(frozen=True, kw_only=True)
-class Param:
-    """One parameter a sweep may set."""
-
-    name: str
-    """Dotted name used in spec files and as the store's column."""
-    kind: type
-    """``float`` or ``bool``."""
-    doc: str
-    """What it is, with its unit."""
-    controllers: tuple[str, ...] | None = None
-    """Built-in controllers it acts on; None = all. For the other built-ins it is left out of
-    the run; a controller registered by the user gets it."""
-    prepare: bool = False
-    """True when it changes what :func:`tdcflc.sim.experiments.prepare` builds (model, M-bar)."""
-    bound: str | None = None
-    """">0" or ">=0" when the value must be so; other checks are the dataclasses' own."""
-
-    def acts_on(self, controller: str) -> bool:
-        return self.controllers is None or controller in self.controllers or controller not in KNOWN
-
-
-def _p(name, doc, *, kind=float, controllers=None, prepare=False, bound=None) -> Param:
-    return Param(
-        name=name, kind=kind, doc=doc, controllers=controllers, prepare=prepare, bound=bound
-    )
-
-
-_DESIGN_DOC = {
-    "ivf_gain": ("Gamma of TDC-IVF [1/s]", ("tdc-ivf",)),
-    "tsm_gain": ("K_t of TDC-TSM [(rad/s)^(1-a)/s]", ("tdc-tsm",)),
-    "tsm_power": ("a of TDC-TSM, 0 < a < 1", ("tdc-tsm",)),
-    "flc_gain": ("K of TDC-FLC, eq. (17) (paper: 2)", FLC),
-    "flc_s_scale": ("S_e of TDC-FLC [rad/s]", FLC),
-    "flc_ds_scale": ("S_de of TDC-FLC [rad/s]", FLC),
-    "flc_u_scale": ("S_u of TDC-FLC [rad/s^2] (or set correction.flc_slope)", FLC),
-}
-_DISTURBANCE_DOC = {
-    "coulomb_nm": "Coulomb level F_c on every joint under test [N m]",
-    "coulomb_smoothing_rad_s": "v_eps of F_c tanh(qd / v_eps) [rad/s]; 0 = sgn",
-    "viscous_nm_s_rad": "viscous coefficient b [N m s/rad]",
-    "noise_power": "band-limited white noise power [N^2 m^2 s]",
-    "noise_sample_time_s": "noise sample (hold) time T_s [s]",
-}
-_CRITERIA_DOC = {
-    "max_abs_error_rad": "diverged when a joint under test is further from its reference [rad]",
-    "max_abs_velocity_rad_s": "diverged when a joint under test turns faster [rad/s]",
-    "max_tilt_deg": "fell when the base tilts more [deg]",
-    "min_height_fraction": "fell when the base is lower than this fraction of its start",
-}
-
-PARAMETERS: Mapping[str, Param] = MappingProxyType(
-    {
-        p.name: p
-        for p in (
-            _p(
-                "controller.kp",
-                "K_P of the injected error dynamics [1/s^2] (paper: 100)",
-                bound=">0",
-            ),
-            _p("controller.kd", "K_D [1/s] (paper: 20)", bound=">=0"),
-            _p("controller.leak_hz", "leak of s [Hz]", controllers=TDC_FAMILY, bound=">=0"),
-            _p(
-                "controller.reset_s_on_support_change",
-                "restart s at each planned support change",
-                kind=bool,
-            ),
-            _p(
-                "pd.kp_nm_rad",
-                "stiffness of the PD baseline [N m/rad]",
-                controllers=("pd",),
-                bound=">0",
-            ),
-            _p(
-                "pd.kd_nm_s_rad",
-                "damping of the PD baseline [N m s/rad]",
-                controllers=("pd",),
-                bound=">=0",
-            ),
-            *(_p(f"correction.{f}", doc, controllers=cs) for f, (doc, cs) in _DESIGN_DOC.items()),
-            _p(
-                "correction.flc_slope",
-                "K S_u / S_e, the FLC's linear-equivalent slope [1/s] (sets flc_u_scale)",
-                controllers=FLC,
-            ),
-            *(_p(f"disturbance.{f}", doc) for f, doc in _DISTURBANCE_DOC.items()),
-            _p(
-                "mbar.scale",
-                "factor on the setting's M-bar (model-derived or the paper's 1)",
-                bound=">0",
-            ),
-            _p(
-                "mbar.margin",
-                "relative margin below the stability limit of the model-derived M-bar",
-                prepare=True,
-                bound=">=0",
-            ),
-            _p("servo.kp_nm_rad", "stiffness of the servo holding the other joints [N m/rad]"),
-            _p("servo.kd_nm_s_rad", "damping of that servo [N m s/rad]"),
-            _p("servo.inertia_ff_kg_m2", "inertia of that servo's feedforward [kg m^2]"),
-            _p(
-                "robot.torque_limit_nm",
-                "torque limit of the joints not under test [N m]",
-                prepare=True,
-                bound=">0",
-            ),
-            _p("sim.duration_s", "simulated time [s] (default: the whole trajectory)"),
-            _p("sim.control_dt_s", "control sample period L [s] (paper: 1 ms)"),
-            *(_p(f"sim.{f}", doc) for f, doc in _CRITERIA_DOC.items()),
-        )
-    }
+from tdcflc.sweep.params import (
+    CRITERIA_DOC,
+    DESIGN_DOC,
+    DISTURBANCE_DOC,
+    PARAMETER_NAMES,
+    PARAMETERS,
 )
-"""Every parameter a sweep may set, by its dotted name."""
 
-PARAMETER_NAMES: tuple[str, ...] = tuple(PARAMETERS)
 PRESET_NAMES = ex.PRESET_NAMES
 
 
@@ -275,7 +160,7 @@ def apply_overrides(preset, options, ov: Mapping[str, object]) -> Resolved:
     crit = {
         k[len("sim.") :]: v
         for k, v in ov.items()
-        if k.startswith("sim.") and k[len("sim.") :] in _CRITERIA_DOC
+        if k.startswith("sim.") and k[len("sim.") :] in CRITERIA_DOC
     }
     if crit:
         opt["criteria"] = dataclasses.replace(options.criteria, **crit)
@@ -303,9 +188,9 @@ def _values(r: Resolved, controller: str) -> tuple[tuple[str, object], ...]:
         "controller.reset_s_on_support_change": p.reset_s_on_support_change,
         "pd.kp_nm_rad": pd[0],
         "pd.kd_nm_s_rad": pd[1],
-        **{f"correction.{f}": design[f] for f in _DESIGN_DOC},
+        **{f"correction.{f}": design[f] for f in DESIGN_DOC},
         "correction.flc_slope": design["flc_gain"] * design["flc_u_scale"] / design["flc_s_scale"],
-        **{f"disturbance.{f}": _uniform([getattr(d, f) for d in dists]) for f in _DISTURBANCE_DOC},
+        **{f"disturbance.{f}": _uniform([getattr(d, f) for d in dists]) for f in DISTURBANCE_DOC},
         "mbar.scale": r.mbar_scale,
         "mbar.margin": p.mbar_margin,
         "servo.kp_nm_rad": p.servo.kp_nm_rad,
@@ -314,7 +199,7 @@ def _values(r: Resolved, controller: str) -> tuple[tuple[str, object], ...]:
         "robot.torque_limit_nm": p.model_torque_limit_nm,
         "sim.duration_s": o.duration_s,
         "sim.control_dt_s": o.control_dt_s,
-        **{f"sim.{f}": getattr(o.criteria, f) for f in _CRITERIA_DOC},
+        **{f"sim.{f}": getattr(o.criteria, f) for f in CRITERIA_DOC},
     }
     out = []
     for name, param in PARAMETERS.items():

@@ -50,6 +50,7 @@ import numpy as np
 
 from tdcflc.errors import FileFormatError, LookupNameError, ParameterError
 from tdcflc.sweep import runs as R
+from tdcflc.sweep.params import Param
 
 TOP_KEYS: tuple[str, ...] = (
     "name",
@@ -98,13 +99,13 @@ def _number(where: str, v) -> float:
     return float(v)
 
 
-def _param(where: str, name: str) -> R.Param:
+def _param(where: str, name: str) -> Param:
     if name not in R.PARAMETERS:
         raise _unknown(f"{where}: parameter", name, R.PARAMETER_NAMES)
     return R.PARAMETERS[name]
 
 
-def _value(where: str, p: R.Param, v):
+def _value(where: str, p: Param, v):
     if p.kind is bool:
         if not isinstance(v, bool):
             raise _want(where, "true or false", v)
@@ -125,7 +126,7 @@ def _flatten(table: Mapping, leaf_keys: tuple[str, ...], prefix: str = "") -> di
     return out
 
 
-def _axis(where: str, p: R.Param, v) -> tuple:
+def _axis(where: str, p: Param, v) -> tuple:
     if isinstance(v, list):
         if not v:
             raise ParameterError(f"{where} is an empty list: an axis needs at least one value")
