@@ -27,7 +27,7 @@ seed = 7
 
 The cells are the grid's product, then the points, then the random samples (a union: a cell
 that appears twice runs once); every cell runs for every preset, setting, controller and seed.
-The parameters are :data:`tdcflc.sweep.runs.PARAMETERS` (``tdcflc sweep params`` lists them).
+The parameters are :data:`tdcflc.sweep.params.PARAMETERS` (``tdcflc sweep params`` lists them).
 
 The module is longer than the project's 400-line mark because it is the whole validation of a
 spec, done before any work: every key's check and error message (naming the key and the valid
