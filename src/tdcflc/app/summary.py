@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from tdcflc.report.frontier_section import verdict
 from tdcflc.report.health import missed_targets
 
 GREEN, RED, BOLD, RESET = "\033[32m", "\033[31m", "\033[1m", "\033[0m"
@@ -91,20 +92,6 @@ def matched_tv(results: Mapping[str, Any], pair: str) -> list[tuple[float, Mappi
     return out
 
 
-def verdict_of(cmps: Sequence[tuple[float, Mapping]]) -> str:
-    """ "better" if every level's 95 % interval of FLC / other lies below 1, "worse" if every
-    one lies above, "mixed" if some do either way, else "tie" (no level differs)."""
-    below = [c["ci"] is not None and c["ci"][1] < 1.0 for _, c in cmps]
-    above = [c["ci"] is not None and c["ci"][0] > 1.0 for _, c in cmps]
-    if cmps and all(below):
-        return "better"
-    if cmps and all(above):
-        return "worse"
-    if any(below) or any(above):
-        return "mixed"
-    return "tie"
-
-
 def frontier_lines(results: Mapping[str, Any], paint: _Paint) -> list[str]:
     """TDC-FLC against TDC-IVF and TDC-TSM at matched chattering (held-out frontier)."""
     lines = []
@@ -119,13 +106,8 @@ def frontier_lines(results: Mapping[str, Any], paint: _Paint) -> list[str]:
             + (f" [{_num(c['ci'][0])}, {_num(c['ci'][1])}]" if c.get("ci") else "")
             for tv, c in cmps
         )
-        v = verdict_of(cmps)
-        word = {
-            "better": paint.good("FLC better"),
-            "worse": paint.bad("FLC worse"),
-            "mixed": "mixed",
-            "tie": "no significant difference",
-        }[v]
+        v = verdict([c for _, c in cmps])  # the report's reading of the same intervals
+        word = {"better": paint.good("FLC better"), "worse": paint.bad("FLC worse")}.get(v, v)
         lines.append(
             f"  TDC-FLC / {other.upper()} RMS at matched torque TV ({n} held-out seeds, 95 % CI): "
             f"{cells}: {word}"
