@@ -84,6 +84,24 @@ def test_leftover_partial_is_refused_unless_overwrite(tmp_path):
     assert _listing(tmp_path) == ["x"]
 
 
+def test_resuming_keeps_only_the_named_entries_of_the_unfinished_folder(tmp_path):
+    with pytest.raises(ParameterError, match="nothing to resume"):
+        RunDir.create(root=tmp_path, name="r", keep=("sweep",))
+    with pytest.raises(ZeroDivisionError), RunDir.create(root=tmp_path, name="r") as run:
+        run.write_text("sweep/rows.txt", "stored runs")
+        run.write_text("results.json", "{}")  # stale: must not survive into the resumed run
+        run.write_text("figs/a.png", "x")
+        raise ZeroDivisionError("the run fails")
+    with RunDir.create(root=tmp_path, name="r", keep=("sweep", "absent")) as run:
+        assert run.kept == ("sweep",)
+        assert sorted(p.name for p in run.path.iterdir()) == ["sweep"]  # FAILED.txt gone too
+        assert run.file("sweep/rows.txt").read_text() == "stored runs"
+        run.write_text("results.json", '{"ok": 1}')
+    assert json.loads((tmp_path / "r" / "results.json").read_text()) == {"ok": 1}
+    with pytest.raises(ParameterError, match="needs its name"):
+        RunDir.create(root=tmp_path, keep=("sweep",))
+
+
 def test_timestamp_names_do_not_collide(tmp_path):
     with RunDir.create(root=tmp_path) as a, RunDir.create(root=tmp_path) as b:
         assert a.name != b.name

@@ -32,7 +32,11 @@ def test_shipped_file_is_rebuilt_from_its_recorded_parameters(name):
         if k == "support":
             np.testing.assert_array_equal(again.support, tr.support)
         else:
-            np.testing.assert_allclose(getattr(again, k), getattr(tr, k), rtol=0, atol=1e-12)
+            # 1e-9 absolute and relative: the file was made with other builds of MuJoCo and
+            # numpy, whose last bits differ (the registry's of 22 Dec 2026, MuJoCo 4.2.0:
+            # 2.2e-10 rad in the angles, 1e-10 relative in the accelerations; 4.1.0: 1.2e-12);
+            # a nanoradian is still six orders below any tracking error here
+            np.testing.assert_allclose(getattr(again, k), getattr(tr, k), rtol=1e-9, atol=1e-9)
     assert again.meta["cost_terms"] == pytest.approx(tr.meta["cost_terms"], rel=1e-9)
 
 

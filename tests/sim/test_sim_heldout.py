@@ -62,7 +62,7 @@ def _fake_score(pool, preset, setting, batch, seeds, *, quick=False, bar=None):
 
 def test_matched_tv_ratios_equal_the_closed_form(monkeypatch):
     monkeypatch.setattr(heldout, "score_designs", _fake_score)
-    res = heldout.evaluate_heldout(_file(), seeds=SEEDS, jobs=1, progress=False)
+    res = heldout.evaluate_heldout(_file(), seeds=SEEDS, pool=None, progress=False)
     # the designs nearest to 110, 120, 150 N m and to the margins 102.3, 160.5 N m
     for c in A:
         tvs = [d["mean_tv_nm"] for d in res["families"][c]["designs"]]
@@ -103,7 +103,7 @@ def test_levels_outside_the_common_range_are_not_compared(monkeypatch):
     monkeypatch.setattr(heldout, "score_designs", _fake_score)
     f = _file()
     f["full"]["families"]["tdc-tsm"]["frontier"] = f["full"]["families"]["tdc-tsm"]["frontier"][:6]
-    res = heldout.evaluate_heldout(f, seeds=SEEDS, tv_levels=(1.1, 1.9), jobs=1, progress=False)
+    res = heldout.evaluate_heldout(f, seeds=SEEDS, tv_levels=(1.1, 1.9), pool=None, progress=False)
     assert res["common_tv_range_nm"][1] == 121.0  # TSM's frontier stops at 121 N m
     inside, outside = res["levels"]
     assert inside["in_common_range"] and "tdc-flc/tdc-tsm" in inside["comparisons"]
@@ -118,8 +118,8 @@ def test_select_designs_and_bad_input():
     assert heldout.select_designs([], [1.0]) == []
     f = _file()
     with pytest.raises(ParameterError, match="disjoint"):
-        heldout.evaluate_heldout(f, seeds=(0, 1000), jobs=1)
+        heldout.evaluate_heldout(f, seeds=(0, 1000), pool=None)
     with pytest.raises(ParameterError, match="at least 2"):
-        heldout.evaluate_heldout(f, seeds=(0,), jobs=1)
+        heldout.evaluate_heldout(f, seeds=(0,), pool=None)
     with pytest.raises(ParameterError, match="section"):
-        heldout.evaluate_heldout(f, section="quick", jobs=1)
+        heldout.evaluate_heldout(f, section="quick", pool=None)

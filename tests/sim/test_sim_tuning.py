@@ -10,7 +10,7 @@ import pytest
 from tdcflc.errors import ParameterError, SimulationError
 from tdcflc.sim import design_file, heldout, tuning
 from tdcflc.sim.frontier import pareto_indices
-from tdcflc.sim.scoring import RunPool
+from tdcflc.sweep.pool import EnginePool
 
 SHIPPED = design_file.load_design_file()
 
@@ -26,8 +26,10 @@ def _budgets_of_command(command: str):
 
 
 def _assert_same(a, b, where="section"):
-    """Equal structure; equal ints, strings, bools; floats equal to 1e-9 relative (the same
-    machine gives the same bits; another CPU may round a last digit differently)."""
+    """Equal structure; equal ints, strings, bools; floats equal to 1e-7 relative: the same
+    builds give the same bits, but the file was made with other builds of MuJoCo, numpy and
+    numba, whose last bits differ (the registry's of 22 Dec 2026, MuJoCo 4.1.0 or 4.2.0: the
+    FLC's frontier moved by 1.9e-9 relative); every count, choice and design name exactly."""
     if isinstance(a, dict):
         assert isinstance(b, dict) and set(a) == set(b), where
         for k in a:
@@ -37,7 +39,7 @@ def _assert_same(a, b, where="section"):
         for i, (x, y) in enumerate(zip(a, b, strict=True)):
             _assert_same(x, y, f"{where}[{i}]")
     elif isinstance(a, float) and not isinstance(b, bool):
-        assert b == pytest.approx(a, rel=1e-9, abs=0.0), where
+        assert b == pytest.approx(a, rel=1e-7, abs=0.0), where
     else:
         assert a == b and type(a) is type(b), where
 
@@ -105,10 +107,10 @@ def test_the_command_line_refuses_an_existing_file_before_running(tmp_path, caps
     assert "one test joint" in capsys.readouterr().err
 
 
-def test_tune_refuses_to_rank_against_a_failed_tdc_reference():
+def test_tune_refuses_to_rank_against_a_failed_tdc_reference(tmp_path):
     """M-bar = 1 makes plain TDC diverge: the TV levels would have no reference."""
     with (
-        RunPool(1) as pool,
+        EnginePool(tmp_path / "store", executor="serial") as pool,
         pytest.raises(SimulationError, match=r"failed on training seeds \[1000\]"),
     ):
         tuning.tune_section(pool, "paper-ankle", "mbar-paper", tuning.QUICK_BUDGET, progress=False)
@@ -144,7 +146,10 @@ def test_a_fresh_quick_tune_reproduces_the_shipped_quick_section_and_evaluates_h
     _assert_same(SHIPPED["quick"], fresh["quick"])
     _, (c_full, c_quick) = _budgets_of_command(fresh["command"])
     assert c_quick == quick and c_full == tuning.TuneBudget.from_json(fresh["full"]["budget"])
-    res = heldout.evaluate_heldout(fresh, section="quick", seeds=(0, 1), jobs=2, progress=False)
+    with EnginePool(tmp_path / "heldout", workers=2) as pool:
+        res = heldout.evaluate_heldout(
+            fresh, section="quick", seeds=(0, 1), pool=pool, progress=False
+        )
     assert res["runs"] == 2 * (1 + sum(len(f["designs"]) for f in res["families"].values()))
     for c, fam in res["families"].items():
         assert fam["failed"] == [] and fam["frontier"], c

@@ -74,6 +74,9 @@ class ReproduceOptions:
     out: str | None = None
     """Run folder; default ``runs/<UTC timestamp>``."""
     overwrite: bool = False
+    resume: bool = False
+    """Continue the unfinished ``<out>.partial`` folder a failed or killed run left: the runs
+    its ``sweep/`` store holds are not run again; everything else is made again."""
     progress: bool = True
     render: bool = True
     experiments: tuple[str, ...] = ex.PRESET_NAMES
@@ -299,16 +302,22 @@ def _heldout_frontier(run: RunDir, opts: ReproduceOptions, figures: dict, log: _
     from tdcflc.report.style import figure_writer
     from tdcflc.sim.design_file import load_design_file
     from tdcflc.sim.heldout import evaluate_heldout, frontier_curves
+    from tdcflc.sweep.pool import EnginePool
 
     design = load_design_file(preset="paper-ankle")
     t0 = time.perf_counter()
-    res = evaluate_heldout(
-        design,
-        seeds=range(max(2, opts.n_seeds)),
-        section="quick" if opts.quick else "full",
-        jobs=opts.jobs,
-        progress=opts.progress,
-    )
+    # on the engine, into the run's store with the Monte Carlo's rows (plain TDC's runs on
+    # these seeds are the Monte Carlo's: the same keys, not run again)
+    with EnginePool(
+        run.file(STORE), executor=_executor(opts), workers=opts.jobs, name="heldout"
+    ) as pool:
+        res = evaluate_heldout(
+            design,
+            seeds=range(max(2, opts.n_seeds)),
+            section="quick" if opts.quick else "full",
+            pool=pool,
+            progress=opts.progress,
+        )
     log(f"paper-ankle held-out frontier: {res['runs']} runs in {time.perf_counter() - t0:.1f} s")
     fig = pareto_frontier_figure(**frontier_curves(res))
     run.write_with("pareto_frontier.png", figure_writer(fig))
@@ -330,12 +339,18 @@ def reproduce(opts: ReproduceOptions) -> Path:
     job goes on; ``tdcflc reproduce`` then exits with 4, so a broken stage never passes for done.
     """
     t_start = time.perf_counter()
+    keep = (STORE,) if opts.resume else ()
     if opts.out is None:
+        if opts.resume:
+            raise ParameterError("resume needs the run folder (out): the one to continue")
         run = RunDir.create(root="runs", overwrite=opts.overwrite)
     else:
         out = Path(opts.out)
-        run = RunDir.create(root=out.parent, name=out.name, overwrite=opts.overwrite)
+        run = RunDir.create(root=out.parent, name=out.name, overwrite=opts.overwrite, keep=keep)
     log = _Log(opts.progress)
+    if opts.resume:
+        held = len(ResultStore(run.file(STORE))) if run.kept else 0
+        log(f"resumed {run.path}: {held} runs stored in {STORE}/ are not run again")
     figures: dict[str, str] = {}
     with run:
         _stage(log, "fig2/fig3", lambda: figs.fis_figures(run, figures))
@@ -400,6 +415,13 @@ def register(subparsers) -> None:
     p.add_argument("--quick", action="store_true", help="fewer seeds (3), shorter walk")
     p.add_argument("--out", metavar="DIR", help="run folder (default runs/<UTC timestamp>)")
     p.add_argument("--overwrite", action="store_true", help="replace DIR if it exists")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the unfinished DIR.partial a failed or killed run left (--out DIR; "
+        "without --out the newest runs/*.partial): the runs in its sweep/ store are not run "
+        "again, everything else is made again",
+    )
     p.add_argument("--seeds", type=int, metavar="N", help="noise seeds per case (default 20)")
     p.add_argument("--jobs", type=int, default=2, metavar="J", help="worker processes (2)")
     p.add_argument(
@@ -425,10 +447,29 @@ def register(subparsers) -> None:
     p.set_defaults(func=_reproduce)
 
 
+def newest_partial(root: str | Path) -> Path:
+    """The newest unfinished run folder under ``root``, without its ``.partial`` suffix."""
+    from tdcflc.files.rundir import PARTIAL_SUFFIX
+
+    found = sorted(
+        (p for p in Path(root).glob(f"*{PARTIAL_SUFFIX}") if p.is_dir()),
+        key=lambda p: p.stat().st_mtime,
+    )
+    if not found:
+        raise ParameterError(
+            f"--resume: no unfinished run folder (*{PARTIAL_SUFFIX}) under {str(root)!r}; "
+            "name the one to continue with --out DIR"
+        )
+    return found[-1].with_name(found[-1].name[: -len(PARTIAL_SUFFIX)])
+
+
 def _reproduce(args: argparse.Namespace) -> int:
     from tdcflc.files import check_output_path
     from tdcflc.processes import check_workers, terminate_on_sigterm
 
+    if args.resume and not args.out:
+        args.out = str(newest_partial("runs"))
+        print(f"tdcflc reproduce: resuming {args.out}.partial", file=sys.stderr)
     if args.out:  # an earlier run is never replaced without --overwrite; checked before work
         check_output_path(args.out, overwrite=args.overwrite, kind="folder", what="--out")
     jobs, note = check_workers("--jobs", args.jobs)
@@ -441,6 +482,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         executor=args.executor,
         out=args.out,
         overwrite=args.overwrite,
+        resume=args.resume,
         progress=not (args.no_progress or args.quiet),
         render=not args.no_render,
         experiments=tuple(args.experiment) if args.experiment else ReproduceOptions().experiments,

@@ -162,6 +162,6 @@ def _params(args) -> int:
 
     for p in PARAMETERS.values():
         only = f" (only {', '.join(p.controllers)})" if p.controllers else ""
-        kind = "true/false" if p.kind is bool else "number"
+        kind = {bool: "true/false", str: "design"}.get(p.kind, "number")
         print(f"{p.name:38s} {kind:10s} {p.doc}{only}")
     return 0

@@ -50,6 +50,19 @@ def register(subparsers) -> None:
     )
     add_overwrite_option(t, "replace an existing --out file")
     t.add_argument("--jobs", type=int, default=2, help="worker processes (2)")
+    t.add_argument(
+        "--executor",
+        choices=("processes", "dask"),
+        default="processes",
+        help="where the runs execute with --jobs > 1 (processes; --jobs 1 runs them in this "
+        "process): the sweep engine's executors (docs/sweep.md)",
+    )
+    t.add_argument(
+        "--store",
+        metavar="DIR",
+        help="the sweep store of every run (default: --out's name with .store instead of "
+        ".json); a rerun skips the runs it holds, so a killed tune resumes",
+    )
     t.add_argument("--no-progress", action="store_true")
     t.set_defaults(func=_tune)
 
@@ -77,6 +90,7 @@ def _tune(args) -> int:
     from tdcflc.sim import experiments as ex
     from tdcflc.sim.design_file import write_design_file
     from tdcflc.sim.tuning import tune
+    from tdcflc.sweep.pool import EnginePool
 
     ex.get_preset(args.preset).setting(args.setting)
     budget, quick = budgets_of(args)  # validated before any run
@@ -86,13 +100,17 @@ def _tune(args) -> int:
     jobs, note = check_workers("--jobs", args.jobs)
     if note:
         print(f"tdcflc tune: {note}", file=sys.stderr)
-    with terminate_on_sigterm():  # SIGTERM: the pool's workers are stopped with the run
+    store = Path(args.store) if args.store else out.with_suffix(".store")
+    executor = "serial" if jobs == 1 else args.executor
+    print(f"tdcflc tune: runs on {executor}, store {store}", file=sys.stderr)
+    # SIGTERM: the pool's workers are stopped with the run, the rows so far are written
+    with terminate_on_sigterm(), EnginePool(store, executor=executor, workers=jobs) as pool:
         data = tune(
             args.preset,
             args.setting,
             budget=budget,
             quick_budget=quick,
-            jobs=jobs,
+            pool=pool,
             progress=not args.no_progress,
             out=str(out),
         )

@@ -6,7 +6,7 @@ import os
 import shutil
 import traceback
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -60,10 +60,15 @@ class RunDir:
         # now runs/demo/ exists and is complete
     """
 
-    def __init__(self, *, root: Path, name: str, overwrite: bool, lock: RunLock) -> None:
+    def __init__(
+        self, *, root: Path, name: str, overwrite: bool, lock: RunLock, keep: tuple[str, ...] = ()
+    ) -> None:
         self.root = root
         self.name = name
         self.overwrite = overwrite
+        self.keep = keep
+        self.kept: tuple[str, ...] = ()
+        """The entries of an unfinished folder this run resumed from (``keep``)."""
         self.final_path = root / name
         self.path = root / f"{name}{PARTIAL_SUFFIX}"
         self.lock = lock
@@ -71,7 +76,11 @@ class RunDir:
 
     @classmethod
     def create(
-        cls, root: PathLike = "runs", name: str | None = None, overwrite: bool = False
+        cls,
+        root: PathLike = "runs",
+        name: str | None = None,
+        overwrite: bool = False,
+        keep: Sequence[str] = (),
     ) -> RunDir:
         """Claim ``<root>/<name or UTC timestamp>``, make its ``.partial/`` folder, return it.
 
@@ -82,7 +91,17 @@ class RunDir:
         reason); :class:`RunFolderError` if another run holds the folder's lock. With
         ``overwrite`` the old complete folder is replaced only when this run ends
         successfully.
+
+        ``keep`` (names of entries, e.g. ``("sweep",)``): resume the unfinished ``.partial``
+        folder of ``name``, which must exist: those entries stay (a failed run's reusable work)
+        and every other entry is removed before this run writes anything.
         """
+        keep = tuple(keep)
+        for k in keep:
+            if not isinstance(k, str) or not k or "/" in k or k in (".", ".."):
+                raise ParameterError(f"keep must name entries of the run folder, got {k!r}")
+        if keep and name is None:
+            raise ParameterError("resuming an unfinished run folder needs its name")
         root_path = Path(root)
         if root_path.exists() and not root_path.is_dir():
             raise ParameterError(f"run root {str(root_path)!r} exists and is not a folder")
@@ -112,7 +131,7 @@ class RunDir:
                 f"cannot create the lock {str(lock.path)!r} of run folder {str(final)!r}: "
                 f"{exc.strerror or exc}"
             ) from None
-        run = cls(root=root_path, name=candidate, overwrite=overwrite, lock=lock)
+        run = cls(root=root_path, name=candidate, overwrite=overwrite, lock=lock, keep=keep)
         try:
             run._make_partial()
         except OSError as exc:
@@ -127,6 +146,19 @@ class RunDir:
 
     def _make_partial(self) -> None:
         _check_final(self.final_path, self.overwrite)
+        if self.keep:  # resume: we hold the lock, so no live run is writing it
+            if not self.path.is_dir():
+                raise ParameterError(
+                    f"nothing to resume: there is no unfinished run folder {str(self.path)!r}"
+                )
+            for entry in self.path.iterdir():
+                if entry.name not in self.keep:
+                    if entry.is_dir() and not entry.is_symlink():
+                        shutil.rmtree(entry)
+                    else:
+                        entry.unlink()
+            self.kept = tuple(k for k in self.keep if (self.path / k).exists())
+            return
         if self.path.exists():
             if not self.overwrite:
                 raise OutputExistsError(

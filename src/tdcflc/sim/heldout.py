@@ -36,7 +36,7 @@ from tdcflc.sim.frontier import (
     paired_summary,
     rms_at_tv,
 )
-from tdcflc.sim.scoring import RunPool, score_designs
+from tdcflc.sim.scoring import DesignPool, score_designs
 
 SCHEMA = "tdcflc.heldout-frontier"
 EVAL_SEEDS: tuple[int, ...] = tuple(range(20))
@@ -94,9 +94,8 @@ def evaluate_heldout(
     margin: float = 0.07,
     per_family_max: int | None = 8,
     quick: bool = False,
-    jobs: int = 2,
+    pool: DesignPool,
     progress: bool = True,
-    pool: RunPool | None = None,
 ) -> dict:
     """Held-out frontiers and matched-TV comparisons (module doc) of ``design_file`` (the dict
     of :func:`tdcflc.sim.design_file.load_design_file`).
@@ -108,7 +107,7 @@ def evaluate_heldout(
         margin: relative distance of the two bracketing targets outside the levels.
         per_family_max: at most this many designs per family (None: no limit).
         quick: run the preset's quick variant.
-        jobs: worker processes (ignored when ``pool`` is given).
+        pool: what scores the designs (:class:`tdcflc.sweep.pool.EnginePool`).
     """
     if section not in ("full", "quick") or section not in design_file:
         raise ParameterError(f"section must be 'full' or 'quick' of the file, got {section!r}")
@@ -141,11 +140,7 @@ def evaluate_heldout(
     with progress_bar(
         total=len(batch) * len(seeds), desc="held-out frontier", unit="run", disable=not progress
     ) as bar:
-        if pool is None:
-            with RunPool(jobs) as own:
-                scored = score_designs(own, preset, setting, batch, seeds, quick=quick, bar=bar)
-        else:
-            scored = score_designs(pool, preset, setting, batch, seeds, quick=quick, bar=bar)
+        scored = score_designs(pool, preset, setting, batch, seeds, quick=quick, bar=bar)
     wall_s = time.perf_counter() - t0
     tdc, tdc_status = scored[0]
     if tdc is None:

@@ -1,11 +1,13 @@
-"""Score correction designs on a set of seeds, across processes: per seed the RMS error and the
-torque total variation of the joint under test (the inputs of :mod:`tdcflc.sim.frontier`).
+"""Score correction designs on a set of seeds: per seed the RMS error and the torque total
+variation of the joint under test (the inputs of :mod:`tdcflc.sim.frontier`).
 
 One :class:`RunJob` is one (design, seed) run of :func:`tdcflc.sim.experiments.run_case` with
-:func:`tdcflc.sim.families.design_factory`. :class:`RunPool` runs a batch of them on ``jobs``
-processes (one ``ProcessPoolExecutor`` kept for the whole pool, so each worker prepares a preset
-once) or in this process (``jobs=1``), and returns the results in job order, so a score never
-depends on the number of workers. A design with a failed run (fell, diverged) is not scored.
+:func:`tdcflc.sim.families.design_factory` (:func:`run_job` runs one in this process: the
+reference). A :class:`DesignPool` scores a batch of them and returns the scores in job order, so
+a score never depends on the number of workers: the project's is the sweep engine's
+(:class:`tdcflc.sweep.pool.EnginePool`: the same executors and store as ``tdcflc sweep`` and
+``tdcflc reproduce``), given by the caller (this layer does not import the engine). A design
+with a failed run (fell, diverged) is not scored.
 """
 
 from __future__ import annotations
@@ -13,13 +15,10 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-
-import numpy as np
+from typing import Protocol
 
 from tdcflc.errors import ParameterError
-from tdcflc.processes import stop_pool, worker_setup
 from tdcflc.sim import experiments as ex
 from tdcflc.sim.families import design_factory, design_key
 from tdcflc.sim.frontier import DesignScores
@@ -51,7 +50,8 @@ class RunScore:
 
 
 def run_job(job: RunJob) -> RunScore:
-    """Run one job in this process (the pool's worker)."""
+    """Run one job in this process, directly (the reference the engine's scores are checked
+    against)."""
 
     prep = ex.prepare(job.preset, job.quick)
     design = None if job.design_json is None else json.loads(job.design_json)
@@ -64,49 +64,20 @@ def run_job(job: RunJob) -> RunScore:
     return RunScore(r.status, float(m["rms_error_rad"]), float(m["torque_tv_nm"]))
 
 
-class RunPool:
-    """``jobs`` worker processes (``jobs=1``: this process) for :class:`RunJob` batches; a
-    context manager that shuts its workers down on exit."""
+class DesignPool(Protocol):
+    """What scores :class:`RunJob` batches: :class:`tdcflc.sweep.pool.EnginePool` (the sweep
+    engine: its store, executors and rows), or anything with the same ``map``."""
 
-    def __init__(self, jobs: int = 2) -> None:
-        if isinstance(jobs, bool) or not isinstance(jobs, int | np.integer) or jobs < 1:
-            raise ParameterError(f"jobs must be an int >= 1, got {jobs!r}")
-        self.jobs = int(jobs)
-        self._pool = (
-            ProcessPoolExecutor(max_workers=self.jobs, initializer=worker_setup)
-            if self.jobs > 1
-            else None
-        )
+    jobs: int
+    """Worker processes (recorded in the design file)."""
 
     def map(self, jobs: Sequence[RunJob], bar=None) -> list[RunScore]:
-        """The scores of ``jobs``, in order; ``bar.update()`` after each (a progress bar)."""
-        out: list[RunScore] = []
-        it = map(run_job, jobs) if self._pool is None else self._pool.map(run_job, jobs)
-        for r in it:
-            out.append(r)
-            if bar is not None:
-                bar.update()
-        return out
-
-    def close(self, *, now: bool = False) -> None:
-        """Shut the workers down: wait for them, or (``now``) stop them at once."""
-        if self._pool is not None:
-            if now:
-                stop_pool(self._pool)
-            else:
-                self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
-
-    def __enter__(self) -> RunPool:
-        return self
-
-    def __exit__(self, exc_type, *exc) -> None:
-        # an exception (Ctrl-C, SIGTERM as TerminatedBySignal) stops the workers at once
-        self.close(now=exc_type is not None)
+        """The scores of ``jobs``, in job order; ``bar.update()`` once per job."""
+        ...
 
 
 def score_designs(
-    pool: RunPool,
+    pool: DesignPool,
     preset: str,
     setting: str,
     designs: Sequence[tuple[str, Mapping | None]],

@@ -24,7 +24,7 @@ functions and 18 rule consequents, as MATLAB's ``tunefis``; :mod:`tdcflc.sim.fam
 :func:`tune` runs this twice, with the full budget and with a tiny ``quick`` one (a test reruns
 the quick section and compares it with the shipped file), and returns the design file's content
 (:mod:`tdcflc.sim.design_file`); ``tdcflc tune`` writes it. The runs are
-deterministic and come back in order, so the file does not depend on ``jobs``.
+deterministic and come back in order, so the file does not depend on the workers.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ from tdcflc.sim import experiments as ex
 from tdcflc.sim.design_file import SCHEMA, SCHEMA_VERSION, tune_command
 from tdcflc.sim.families import FAMILY_NAMES, FamilySpaces, design_key, families
 from tdcflc.sim.frontier import DesignScores, frontier
-from tdcflc.sim.scoring import RunPool, ScoreCache, score_designs
+from tdcflc.sim.scoring import DesignPool, ScoreCache, score_designs
 
 TRAIN_SEEDS: tuple[int, ...] = (1000, 1001, 1002, 1003, 1004)
 
@@ -230,7 +230,7 @@ def _tune_family(pool, preset, setting, fam, budget, tdc, progress) -> dict:
 
 
 def tune_section(
-    pool: RunPool,
+    pool: DesignPool,
     preset: str,
     setting: str,
     budget: TuneBudget,
@@ -275,12 +275,15 @@ def tune(
     budget: TuneBudget = FULL_BUDGET,
     quick_budget: TuneBudget = QUICK_BUDGET,
     spaces: FamilySpaces | None = None,
-    jobs: int = 2,
+    pool: DesignPool,
     progress: bool = True,
     out: str = "designs.json",
 ) -> dict:
     """The design file's content: the ``full`` and ``quick`` sections (module doc), the
-    defaults of the full one, and the command that regenerates it (with ``out``)."""
+    defaults of the full one, and the command that regenerates it (with ``out``).
+
+    ``pool`` scores the designs: ``with tdcflc.sweep.pool.EnginePool(STORE) as pool: tune(...,
+    pool=pool)``, the sweep engine with its store (a rerun skips every run it holds)."""
     from tdcflc import __version__
 
     p = ex.get_preset(preset)
@@ -293,11 +296,10 @@ def tune(
     spaces = FamilySpaces() if spaces is None else spaces
     wall = {}
     sections = {}
-    with RunPool(jobs) as pool:
-        for key, b in (("quick", quick_budget), ("full", budget)):
-            t0 = time.perf_counter()
-            sections[key] = tune_section(pool, preset, setting, b, spaces=spaces, progress=progress)
-            wall[key] = time.perf_counter() - t0
+    for key, b in (("quick", quick_budget), ("full", budget)):
+        t0 = time.perf_counter()
+        sections[key] = tune_section(pool, preset, setting, b, spaces=spaces, progress=progress)
+        wall[key] = time.perf_counter() - t0
     return {
         "schema": SCHEMA,
         "schema_version": SCHEMA_VERSION,
@@ -307,7 +309,7 @@ def tune(
         "preset": preset,
         "setting": setting,
         "preset_config": p.to_json(),
-        "jobs": int(jobs),
+        "jobs": int(pool.jobs),
         "wall_time_s": wall,
         "defaults": sections["full"]["defaults"],
         "full": sections["full"],

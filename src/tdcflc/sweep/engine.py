@@ -8,13 +8,19 @@
    sweep stops for any reason short of the process being killed (then at most one batch of runs
    is lost, and runs again on the next call);
 4. one progress bar (done, failed, ETA); the Dask dashboard's address when there is one.
+
+:class:`SweepSession` keeps the store and the executor for several specs in turn (what
+:class:`tdcflc.sweep.pool.EnginePool` runs ``tdcflc tune``'s PSO batches on); :func:`run_sweep`
+is a session of one spec.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -55,6 +61,149 @@ def _say(progress: bool, msg: str) -> None:
         print(f"[sweep] {msg}", file=sys.stderr, flush=True)
 
 
+class SweepSession:
+    """One store, opened as its one writer, and one executor, started at the first run and
+    kept, for several specs in turn: ``tdcflc tune``'s PSO batches (each a spec of points) reuse
+    the cluster or pool, and each worker prepares a preset once. :func:`run_sweep` is one
+    session of one spec.
+
+    Rows are written every ``batch_rows`` rows or ``batch_seconds`` seconds, across specs, and
+    whatever is pending when the session ends, for any reason short of the process being killed.
+    """
+
+    def __init__(
+        self,
+        out: str | Path,
+        *,
+        executor: str = "dask",
+        scheduler: str | None = None,
+        client=None,
+        workers: int | None = None,
+        connect_timeout_s: float = 10.0,
+        batch_rows: int = 1000,
+        batch_seconds: float = 10.0,
+        progress: bool = True,
+    ) -> None:
+        if isinstance(batch_rows, bool) or not isinstance(batch_rows, int) or batch_rows < 1:
+            raise ParameterError(f"batch_rows must be an integer >= 1, got {batch_rows!r}")
+        if not batch_seconds >= 0:
+            raise ParameterError(f"batch_seconds must be >= 0, got {batch_seconds!r}")
+        self.out = Path(out)
+        self.executor_name = executor
+        self.executor = make_executor(
+            executor,
+            scheduler=scheduler,
+            client=client,
+            workers=workers,
+            connect_timeout_s=connect_timeout_s,
+        )
+        self.batch_rows, self.batch_seconds = batch_rows, float(batch_seconds)
+        self.progress = progress
+        self.store: ResultStore | None = None
+        self._started = False
+        self._pending: list[dict] = []
+        self._last_flush = time.monotonic()
+
+    def __enter__(self) -> SweepSession:
+        self.store = ResultStore(self.out, write=True)
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        try:
+            self.flush()
+        finally:
+            try:
+                if self._started:
+                    self._started = False
+                    self.executor.__exit__(exc_type, exc, tb)
+            finally:
+                self.store.close()
+
+    @property
+    def dashboard(self) -> str | None:
+        return self.executor.dashboard_link if self._started else None
+
+    def flush(self) -> None:
+        """Write the pending rows as one batch."""
+        if self._pending:
+            self.store.write(self._pending)
+            self._pending.clear()
+        self._last_flush = time.monotonic()
+
+    def _start(self) -> None:
+        self.executor.__enter__()
+        self._started = True
+        _say(self.progress, f"executor: {self.executor.describe()}")
+        link = self.executor.dashboard_link
+        if link:
+            _say(self.progress, f"dashboard: {link}{_bokeh_note()}")
+
+    def run(
+        self,
+        spec: SweepSpec | str | Path,
+        *,
+        on_row: Callable[[dict], None] | None = None,
+        bar: bool | None = None,
+        runs: list | None = None,
+    ) -> SweepOutcome:
+        """Run the runs of ``spec`` the store does not hold. ``on_row(row)`` is called for each
+        row as it arrives (before it is written); ``bar``: a progress bar over this spec's runs
+        (default: the session's ``progress``); ``runs``: ``spec.expand()`` when the caller has
+        it already."""
+        t0 = time.perf_counter()
+        if not isinstance(spec, SweepSpec):
+            spec = load_spec(spec)
+        runs = spec.expand() if runs is None else runs
+        store = self.store
+        store.save_spec(spec.digest, spec.source or _as_toml_comment(spec))
+        stored = store.keys()
+        todo = [r for r in runs if r.key not in stored]
+        n_skipped = len(runs) - len(todo)
+        _say(
+            self.progress,
+            f"{spec.name}: {len(runs)} runs, {n_skipped} already stored, "
+            f"{len(todo)} to run -> {self.out}",
+        )
+        counts: Counter = Counter()
+        if not todo:
+            return SweepOutcome(
+                self.out, len(runs), n_skipped, 0, {}, time.perf_counter() - t0,
+                self.executor_name, self.dashboard,
+            )  # fmt: skip
+        if not self._started:
+            self._start()
+        show = self.progress if bar is None else bar
+        pbar = progress_bar(total=len(todo), desc="sweep", unit="run", disable=not show)
+        try:
+            for row in self.executor.imap_unordered(todo):
+                if row.get("status") == "refused":
+                    raise ClusterError(
+                        f"worker {row.get('worker')} runs tdcflc {row.get('version')} "
+                        f"(code {row.get('code')}), not the client's; refused: install the "
+                        "same version on every worker (the rows stored so far are kept)"
+                    )
+                row["spec"] = spec.digest
+                if on_row is not None:
+                    on_row(row)
+                self._pending.append(row)
+                counts[row["status"]] += 1
+                pbar.set_postfix(failed=sum(counts[s] for s in FAILED))
+                pbar.update()
+                if len(self._pending) >= self.batch_rows or (
+                    time.monotonic() - self._last_flush >= self.batch_seconds
+                ):
+                    self.flush()
+        except BaseException:
+            self.flush()  # the runs done so far are kept, whatever stopped the sweep
+            raise
+        finally:
+            pbar.close()
+        return SweepOutcome(
+            self.out, len(runs), n_skipped, sum(counts.values()), dict(counts),
+            time.perf_counter() - t0, self.executor_name, self.dashboard,
+        )  # fmt: skip
+
+
 def run_sweep(
     spec: SweepSpec | str | Path,
     out: str | Path,
@@ -78,19 +227,19 @@ def run_sweep(
     t0 = time.perf_counter()
     if not isinstance(spec, SweepSpec):
         spec = load_spec(spec)
-    if isinstance(batch_rows, bool) or not isinstance(batch_rows, int) or batch_rows < 1:
-        raise ParameterError(f"batch_rows must be an integer >= 1, got {batch_rows!r}")
-    if not batch_seconds >= 0:
-        raise ParameterError(f"batch_seconds must be >= 0, got {batch_seconds!r}")
-    runs = spec.expand()
-    ex = make_executor(
-        executor,
+    session = SweepSession(
+        out,
+        executor=executor,
         scheduler=scheduler,
         client=client,
         workers=workers,
         connect_timeout_s=connect_timeout_s,
-    )
+        batch_rows=batch_rows,
+        batch_seconds=batch_seconds,
+        progress=progress,
+    )  # validates everything before the store is touched
     out = Path(out)
+    runs = spec.expand()  # every run validated before the store is touched
     if dry_run:
         stored = ResultStore(out).keys() if (out / "store.json").exists() else set()
         todo = [r for r in runs if r.key not in stored]
@@ -100,66 +249,13 @@ def run_sweep(
             f"{len(todo)} to run (dry run: nothing started)",
         )
         return SweepOutcome(out, len(runs), len(runs) - len(todo), 0, {}, 0.0, executor, None)
-    with ResultStore(out, write=True) as store:
-        store.save_spec(spec.digest, spec.source or _as_toml_comment(spec))
-        stored = store.keys()
-        todo = [r for r in runs if r.key not in stored]
-        n_skipped = len(runs) - len(todo)
-        _say(
-            progress,
-            f"{spec.name}: {len(runs)} runs, {n_skipped} already stored, "
-            f"{len(todo)} to run -> {out}",
-        )
-        counts: Counter = Counter()
-        dashboard = None
-        if not todo:
-            return SweepOutcome(
-                out, len(runs), n_skipped, 0, {}, time.perf_counter() - t0, executor, None
-            )
-        pending: list[dict] = []
-        last_flush = time.monotonic()
-
-        def flush() -> None:
-            nonlocal last_flush
-            if pending:
-                store.write(pending)
-                pending.clear()
-            last_flush = time.monotonic()
-
-        bar = None
-        try:
-            with ex:
-                dashboard = ex.dashboard_link
-                _say(progress, f"executor: {ex.describe()}")
-                if dashboard:
-                    _say(progress, f"dashboard: {dashboard}{_bokeh_note()}")
-                bar = progress_bar(total=len(todo), desc="sweep", unit="run", disable=not progress)
-                for row in ex.imap_unordered(todo):
-                    if row.get("status") == "refused":
-                        raise ClusterError(
-                            f"worker {row.get('worker')} runs tdcflc {row.get('version')} "
-                            f"(code {row.get('code')}), not the client's; refused: install the "
-                            "same version on every worker (the rows stored so far are kept)"
-                        )
-                    row["spec"] = spec.digest
-                    pending.append(row)
-                    counts[row["status"]] += 1
-                    bar.set_postfix(failed=sum(counts[s] for s in FAILED))
-                    bar.update()
-                    if len(pending) >= batch_rows or (
-                        time.monotonic() - last_flush >= batch_seconds
-                    ):
-                        flush()
-        finally:
-            flush()
-            if bar is not None:
-                bar.close()
-        wall = time.perf_counter() - t0
-        shown = ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
-        _say(progress, f"done in {wall:.1f} s: {shown}; {len(store)} rows in the store")
-        return SweepOutcome(
-            out, len(runs), n_skipped, sum(counts.values()), dict(counts), wall, executor, dashboard
-        )
+    with session:
+        o = session.run(spec, runs=runs)
+    wall = time.perf_counter() - t0
+    if o.n_ran:
+        shown = ", ".join(f"{n} {s}" for s, n in sorted(o.by_status.items()))
+        _say(progress, f"done in {wall:.1f} s: {shown}; {len(session.store)} rows in the store")
+    return dataclasses.replace(o, wall_s=wall)
 
 
 def _bokeh_note() -> str:

@@ -11,6 +11,8 @@ from types import MappingProxyType
 
 TDC_FAMILY = ("tdc", "tdc-ivf", "tdc-tsm", "tdc-flc", "tdc-flc-paper")
 FLC = ("tdc-flc", "tdc-flc-paper")
+FAMILIES = ("tdc-ivf", "tdc-tsm", "tdc-flc")
+"""The correction families ``tdcflc tune`` designs whole (:mod:`tdcflc.sim.families`)."""
 KNOWN = ("pd", *TDC_FAMILY)
 """The built-in controllers, whose use of each parameter is known (and tested); a controller
 registered by the user is given every parameter."""
@@ -23,7 +25,7 @@ class Param:
     name: str
     """Dotted name used in spec files and as the store's column."""
     kind: type
-    """``float`` or ``bool``."""
+    """``float``, ``bool`` or ``str`` (``correction.design``: a JSON text)."""
     doc: str
     """What it is, with its unit."""
     controllers: tuple[str, ...] | None = None
@@ -33,14 +35,26 @@ class Param:
     """True when it changes what :func:`tdcflc.sim.experiments.prepare` builds (model, M-bar)."""
     bound: str | None = None
     """">0" or ">=0" when the value must be so; other checks are the dataclasses' own."""
+    exclusive: bool = False
+    """True: it acts on ``controllers`` only, a controller registered by the user included."""
 
     def acts_on(self, controller: str) -> bool:
-        return self.controllers is None or controller in self.controllers or controller not in KNOWN
+        if self.controllers is None or controller in self.controllers:
+            return True
+        return controller not in KNOWN and not self.exclusive
 
 
-def _p(name, doc, *, kind=float, controllers=None, prepare=False, bound=None) -> Param:
+def _p(
+    name, doc, *, kind=float, controllers=None, prepare=False, bound=None, exclusive=False
+) -> Param:
     return Param(
-        name=name, kind=kind, doc=doc, controllers=controllers, prepare=prepare, bound=bound
+        name=name,
+        kind=kind,
+        doc=doc,
+        controllers=controllers,
+        prepare=prepare,
+        bound=bound,
+        exclusive=exclusive,
     )
 
 
@@ -97,6 +111,15 @@ PARAMETERS: Mapping[str, Param] = MappingProxyType(
             ),
             *(_p(f"correction.{f}", doc, controllers=cs) for f, (doc, cs) in DESIGN_DOC.items()),
             _p(
+                "correction.design",
+                "the family's whole design, as `tdcflc tune` writes it: the JSON text of a "
+                "design file's defaults[<family>] (the FLC's membership functions and rule "
+                "consequents too); no other correction.* parameter with it",
+                kind=str,
+                controllers=FAMILIES,
+                exclusive=True,
+            ),
+            _p(
                 "correction.flc_slope",
                 "K S_u / S_e, the FLC's linear-equivalent slope [1/s] (sets flc_u_scale)",
                 controllers=FLC,
@@ -131,3 +154,6 @@ PARAMETERS: Mapping[str, Param] = MappingProxyType(
 """Every parameter a sweep may set, by its dotted name."""
 
 PARAMETER_NAMES: tuple[str, ...] = tuple(PARAMETERS)
+
+DESIGN = "correction.design"
+"""The parameter that sets a family's whole design (a JSON text)."""

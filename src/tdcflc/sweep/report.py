@@ -179,6 +179,8 @@ def _figures(summary: Summary, out: Path) -> list[str]:
     controllers = sorted({m["controller"] for m in summary.means})
     metric = summary.metric
     for p in summary.swept:
+        if R.PARAMETERS[p].kind is str:  # designs: no axis to plot them on (the frontier has them)
+            continue
         with style_context():
             fig = new_figure(3.6 * len(cases), 3.0)
             axes = fig.subplots(1, len(cases), squeeze=False)[0]
@@ -248,8 +250,18 @@ def pareto_front(points: Sequence[tuple[float, float]]) -> list[tuple[float, flo
 
 
 # --------------------------------------------------------------------------- report.md
+def _cell_text(v) -> str:
+    """A cell's value in a table: a number, or a design (a JSON text) by its digest, which
+    ``sha256(value)[:8]`` finds in the store's ``correction.design`` column."""
+    if isinstance(v, str):
+        import hashlib
+
+        return f"design {hashlib.sha256(v.encode()).hexdigest()[:8]}"
+    return _num(v)
+
+
 def _head(e: dict, swept: Sequence[str]) -> list[str]:
-    cell = [_num(e[p]) if e.get(p) is not None else "(any)" for p in swept]
+    cell = [_cell_text(e[p]) if e.get(p) is not None else "(any)" for p in swept]
     return [e["preset"], e["setting"], e["controller"], *cell]
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import hashlib
+import json
 import os
 import socket
 import time
@@ -26,6 +27,7 @@ from pathlib import Path
 from tdcflc import __version__
 from tdcflc.gait import default_trajectory
 from tdcflc.sim import experiments as ex
+from tdcflc.sim.families import design_factory
 from tdcflc.sweep.params import PARAMETERS
 from tdcflc.sweep.runs import RunSpec, apply_overrides, preset_base
 
@@ -55,10 +57,14 @@ def simulate_run(run: RunSpec):
     rest = {k: v for k, v in ov.items() if k not in dict(prep_ov)}
     r = apply_overrides(prep.preset, prep.options, rest)
     prep = dataclasses.replace(prep, preset=r.preset, options=r.options)
-    # the preset's own designs (its design file's, as run_case uses them by default), or the
-    # registry's with the preset's design and the run's correction.* parameters
+    # the preset's own designs (its design file's, as run_case uses them by default), the
+    # run's whole design (correction.design), or the registry's with the preset's design and
+    # the run's correction.* parameters
     own = not any(k.startswith("correction.") for k in ov)  # run_case's default factory
-    base = ex.preset_factory(r.preset) if own else ex.default_controller_factory
+    if r.design is not None:
+        base = design_factory(run.controller, json.loads(r.design))
+    else:
+        base = ex.preset_factory(r.preset) if own else ex.default_controller_factory
     if r.mbar_scale != 1.0:
         factory = _scaled_factory(base, r.mbar_scale)
     else:  # run_case's default (the preset's factory) when it is the run's

@@ -38,6 +38,7 @@ from tdcflc.sim.disturbances import JointDisturbance
 from tdcflc.sim.options import SimOptions
 from tdcflc.sweep.params import (
     CRITERIA_DOC,
+    DESIGN,
     DESIGN_DOC,
     DISTURBANCE_DOC,
     PARAMETER_NAMES,
@@ -87,6 +88,8 @@ class Resolved:
     preset: object
     options: object
     mbar_scale: float
+    design: str | None = None
+    """``correction.design``: the family's whole design (canonical JSON text), or None."""
 
 
 def _design_fields(preset) -> dict:
@@ -121,7 +124,11 @@ def apply_overrides(preset, options, ov: Mapping[str, object]) -> Resolved:
                 "pd.kd_nm_s_rad"
             )
         changes["pd_gains"] = (float(kp), float(kd))
-    design = {k[len("correction.") :]: v for k, v in ov.items() if k.startswith("correction.")}
+    design = {
+        k[len("correction.") :]: v
+        for k, v in ov.items()
+        if k.startswith("correction.") and k != DESIGN
+    }
     if design:
         fields = _design_fields(preset)
         slope = design.pop("flc_slope", None)
@@ -172,7 +179,7 @@ def apply_overrides(preset, options, ov: Mapping[str, object]) -> Resolved:
     scale = float(ov.get("mbar.scale", 1.0))
     if not (math.isfinite(scale) and scale > 0):
         raise ParameterError(f"mbar.scale must be finite and > 0, got {scale!r}")
-    return Resolved(new_preset, new_options, scale)
+    return Resolved(new_preset, new_options, scale, ov.get(DESIGN))
 
 
 def _values(r: Resolved, controller: str) -> tuple[tuple[str, object], ...]:
@@ -189,6 +196,7 @@ def _values(r: Resolved, controller: str) -> tuple[tuple[str, object], ...]:
         "pd.kp_nm_rad": pd[0],
         "pd.kd_nm_s_rad": pd[1],
         **{f"correction.{f}": design[f] for f in DESIGN_DOC},
+        DESIGN: r.design,
         "correction.flc_slope": design["flc_gain"] * design["flc_u_scale"] / design["flc_s_scale"],
         **{f"disturbance.{f}": _uniform([getattr(d, f) for d in dists]) for f in DISTURBANCE_DOC},
         "mbar.scale": r.mbar_scale,
@@ -204,7 +212,7 @@ def _values(r: Resolved, controller: str) -> tuple[tuple[str, object], ...]:
     out = []
     for name, param in PARAMETERS.items():
         x = v[name] if param.acts_on(controller) else None
-        if x is not None:
+        if x is not None and param.kind is not str:
             x = bool(x) if param.kind is bool else float(x)
         out.append((name, x))
     return tuple(out)
@@ -257,8 +265,43 @@ def uses_design_file(preset, controller: str, overrides) -> bool:
     )
 
 
+def design_text(where: str, value) -> str:
+    """The canonical JSON text of a design (``value``: a mapping, or its JSON text), equal for
+    equal designs to the bit (sorted keys, floats as Python's repr); ParameterError otherwise."""
+    if isinstance(value, str):
+        try:
+            value = json.loads(value)
+        except json.JSONDecodeError as exc:
+            raise ParameterError(
+                f"{where} must be a design's JSON text (a table of its fields, as a design "
+                f"file's defaults[<family>]), not valid JSON: {exc}"
+            ) from None
+    if not isinstance(value, Mapping) or not value:
+        raise ParameterError(
+            f"{where} must be a design: a non-empty table of its fields, as a design file's "
+            f'defaults[<family>] (e.g. {{"ivf_gain": 300.0}}); got {value!r}'
+        )
+    try:
+        return json.dumps(value, sort_keys=True, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"{where}: the design is not plain finite JSON ({exc})") from None
+
+
+def check_design(controller: str, text: str, preset) -> None:
+    """Build ``controller``'s design ``text`` as the run will (ParameterError when a field is
+    unknown or a value invalid), before any work."""
+    from tdcflc.sim.families import designs_factory
+
+    design = json.loads(text)
+    designs_factory({controller: design})  # the FLC's whole design, the fields' names
+    if controller != "tdc-flc":
+        CorrectionDesign(**{**_design_fields(preset), **design})  # the values' own checks
+
+
 def _typed(name: str, value) -> object:
     kind = PARAMETERS[name].kind
+    if kind is str:
+        return design_text(f"parameter {name}", value)
     ok = (
         isinstance(value, bool)
         if kind is bool
@@ -304,14 +347,26 @@ def resolve_cell(
         check_choice("parameter", name, PARAMETER_NAMES)
     kept = {k: _typed(k, v) for k, v in overrides.items() if PARAMETERS[k].acts_on(controller)}
     base, options, base_hash = preset_base(preset, bool(quick))
+    if DESIGN in kept:
+        others = sorted(k for k in kept if k.startswith("correction.") and k != DESIGN)
+        if others:
+            raise ParameterError(
+                f"{DESIGN} sets {controller}'s whole design; {', '.join(others)} cannot be set "
+                "with it (put those fields in the design)"
+            )
     try:
+        if DESIGN in kept:
+            check_design(controller, kept[DESIGN], base)
         resolved = apply_overrides(base, options, kept)
     except TdcflcError as exc:
         shown = ", ".join(f"{k} = {v!r}" for k, v in sorted(kept.items()))
         raise ParameterError(f"{exc} (parameters: {shown})") from None
     values = _values(resolved, controller)
-    if uses_design_file(base, controller, kept):  # the file's design: not these parameters
-        values = tuple((n, None if n.startswith("correction.") else v) for n, v in values)
+    if uses_design_file(base, controller, kept) or DESIGN in kept:
+        # the file's design or the run's whole design: not these parameters
+        values = tuple(
+            (n, v if n == DESIGN or not n.startswith("correction.") else None) for n, v in values
+        )
     return Cell(tuple(sorted(kept.items())), values, base_hash)
 
 

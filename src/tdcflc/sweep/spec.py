@@ -105,7 +105,12 @@ def _param(where: str, name: str) -> Param:
     return R.PARAMETERS[name]
 
 
+_KIND = {bool: "boolean", str: "design (text)", float: "number"}
+
+
 def _value(where: str, p: Param, v):
+    if p.kind is str:
+        return R.design_text(where, v)
     if p.kind is bool:
         if not isinstance(v, bool):
             raise _want(where, "true or false", v)
@@ -115,11 +120,12 @@ def _value(where: str, p: Param, v):
 
 def _flatten(table: Mapping, leaf_keys: tuple[str, ...], prefix: str = "") -> dict:
     """``{"controller": {"kp": x}}`` (TOML's unquoted dotted keys) as ``{"controller.kp": x}``;
-    a table whose keys are all ``leaf_keys`` is a value, not a level."""
+    a table whose keys are all ``leaf_keys`` is a value, not a level, and so is the table of
+    ``correction.design`` (a design written as a TOML table)."""
     out: dict = {}
     for k, v in table.items():
         name = f"{prefix}.{k}" if prefix else k
-        if isinstance(v, dict) and not (v and set(v) <= set(leaf_keys)):
+        if isinstance(v, dict) and name != R.DESIGN and not (v and set(v) <= set(leaf_keys)):
             out.update(_flatten(v, leaf_keys, name))
         else:
             out[name] = v
@@ -131,7 +137,7 @@ def _axis(where: str, p: Param, v) -> tuple:
         if not v:
             raise ParameterError(f"{where} is an empty list: an axis needs at least one value")
         vals = tuple(_value(f"{where}[{i}]", p, x) for i, x in enumerate(v))
-    elif isinstance(v, dict):
+    elif isinstance(v, dict) and p.kind is not str:  # a range (a design's table is one value)
         if p.kind is bool:
             raise _want(where, "true, false or a list of them", v)
         keys = set(v)
@@ -217,8 +223,8 @@ def _random(table) -> RandomSpec:
         if kind == "choice":
             vals = tuple(_value(f"{where}.choice[{i}]", p, a) for i, a in enumerate(args))
         else:
-            if p.kind is bool:
-                raise ParameterError(f"{where}: a boolean parameter takes choice = [...]")
+            if p.kind is not float:
+                raise ParameterError(f"{where}: a {_KIND[p.kind]} parameter takes choice = [...]")
             if len(args) != 2:
                 raise _want(f"{where}.{kind}", "[low, high]", args)
             vals = tuple(_number(f"{where}.{kind}[{i}]", a) for i, a in enumerate(args))

@@ -80,7 +80,8 @@ def column_type(name: str, sample) -> pa.DataType:
     if name == "quick":
         return pa.bool_()
     if name in R.PARAMETERS:
-        return pa.bool_() if R.PARAMETERS[name].kind is bool else pa.float64()
+        kind = R.PARAMETERS[name].kind
+        return {bool: pa.bool_(), str: pa.string()}.get(kind, pa.float64())
     if isinstance(sample, bool):
         return pa.bool_()
     if isinstance(sample, str):
