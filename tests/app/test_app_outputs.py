@@ -153,12 +153,14 @@ def test_worker_counts_are_capped_at_the_cpus_and_absurd_ones_refused(
 
     def record(*_a, **kw):
         opts = _a[0] if _a and hasattr(_a[0], "jobs") else None
+        opts = kw.get("pool", opts)  # tune: the engine's pool, with its workers
         seen["n"] = kw.get("workers", kw.get("jobs", getattr(opts, "jobs", None)))
         raise _Started
 
     for obj, name in ((generate, "optimized_trajectory"), (tuning, "tune"), (rp, "reproduce")):
         monkeypatch.setattr(obj, name, record)
     monkeypatch.setattr(processes, "available_cpus", lambda: 2)
+    monkeypatch.chdir(tmp_path)  # tune's default store goes beside its default --out
     argv, _ = WORKER_OPTIONS[command]
     argv = [a.replace("{o}", str(tmp_path)) for a in argv]
     assert main([*argv, "1000"]) == 1

@@ -44,7 +44,14 @@ def test_reproduce_quick_end_to_end_and_refuses_to_overwrite(tmp_path, capsys):
 
     n_runs = sum(c["n_runs"] for e in res["experiments"].values()
                  for st in e["settings"].values() for c in st["controllers"].values())  # fmt: skip
-    assert ResultStore(out / "sweep").table(["key"]).num_rows == n_runs == 2 * (26 + 7)
+    stored = ResultStore(out / "sweep").table(["key", "quick"]).to_pylist()
+    monte_carlo = [r for r in stored if r["quick"]]
+    assert len(monte_carlo) == n_runs == 2 * (26 + 7)
+    # the held-out frontier's runs are in the same store, each once; plain TDC's on seeds 0-1
+    # are the Monte Carlo's mbar-model runs (paper-ankle's quick runs are whole: the same
+    # configuration, the same key), read and not run again
+    assert len(stored) - len(monte_carlo) == res["frontier"]["runs"] - 2
+    assert len({r["key"] for r in stored}) == len(stored)
     assert not any(f.startswith("sweep") for f in res["figures"].values())
     # the summary it ends with (issue 16): short, no colour off a terminal, from results.json
     lines = capsys.readouterr().out.strip().splitlines()
@@ -139,10 +146,12 @@ def test_figures_are_drawn_from_the_monte_carlo_runs_not_simulated_again(tmp_pat
                   for c in s["controllers"].values())  # fmt: skip
     # 2 settings x 6 controllers + mbar-paper x 5 (no PD) + 3 plant variants x 3: one run per
     # task, none again for the figures
-    monte_carlo = [c for c in calls if c[3]]
+    monte_carlo = [c for c in calls if c[3] and c[2] == 0]  # --seeds 1: seed 0
     assert len(monte_carlo) == n_tasks == 2 * 6 + 5 + 3 * 3
     assert len(set(monte_carlo)) == len(monte_carlo)
-    assert len(calls) - len(monte_carlo) == res["frontier"]["runs"]  # the held-out frontier
+    # the held-out frontier (seeds 0-1): all but plain TDC on seed 0, the Monte Carlo's run
+    # (the same configuration: read from the store, not run again)
+    assert len(calls) - len(monte_carlo) == res["frontier"]["runs"] - 1
     for key in ("fig6_disturbance", "fig7_response_tdc", "fig8_response_tdc_flc", "fig9_torque",
                 "mbar_paper_response_tdc"):  # fmt: skip
         assert (out / res["figures"][key]).is_file()

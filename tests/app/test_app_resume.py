@@ -45,6 +45,10 @@ def test_a_killed_reproduce_resumes_its_monte_carlo_from_the_stored_rows(tmp_pat
         for pid in session_processes(p.pid):
             os.kill(pid, signal.SIGKILL)
         p.wait()
+        t0 = time.monotonic()  # until every process that held the run's lock is gone
+        while session_processes(p.pid) and time.monotonic() - t0 < 10.0:
+            time.sleep(0.05)
+    assert session_processes(p.pid) == set()
     assert not out.exists()
     before = {r["key"]: r["finished_utc"] for r in
               ResultStore(rows.parent).table(["key", "finished_utc"]).to_pylist()}  # fmt: skip
