@@ -16,7 +16,13 @@ Only one cluster is up at a time: for each timed sweep its cluster is started an
 worker has loaded numba's cache and built the preset's set-up) and closed after; start-up is
 reported apart. Each timed sweep writes a new store.
 
-    python benchmarks/sweep_engine.py [--runs 40] [--repeats 5]
+The ratios are paired: in each repeat, a way's time over the direct loop's time of the same
+repeat, then the median over the repeats. The ways' order rotates from one repeat to the next,
+so a drift of the shared machine's speed (seen: the direct loop from 7.2 to 9.6 s between
+repeats) falls on each way alike instead of on whichever runs at the slow moment. The medians
+of each way's times are reported beside them.
+
+    python benchmarks/sweep_engine.py [--runs 40] [--repeats 8]
 """
 
 from __future__ import annotations
@@ -149,7 +155,7 @@ def _store_read(tmp: Path, n_batches: int = 500, rows: int = 20) -> tuple[float,
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--runs", type=int, default=40)
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=8)
     ap.add_argument("--only", nargs="+", metavar="WAY", help="time only these ways (no write)")
     args = ap.parse_args(argv)
     seeds = range(args.runs)
@@ -214,11 +220,15 @@ def main(argv=None) -> int:
     times: dict[str, list[float]] = {m: [] for m in modes}
     foreign: dict[str, list[float]] = {m: [] for m in modes}
     cpu: dict[str, list[float]] = {m: [] for m in modes}
+    paired: dict[str, list[float]] = {m: [] for m in modes}
     loads = []
+    names = list(modes)
     try:
         _direct(range(2))  # numba cache and the preset's set-up in this process
         for rep in range(args.repeats):
-            for m, (setup, fn) in modes.items():
+            k = rep % len(names)
+            for m in names[k:] + names[:k]:  # rotated: each way in each position in turn
+                setup, fn = modes[m]
                 out = tmp / f"{m}-{rep}"
                 with setup() as kw:
                     b0, o0, t0 = _busy_s(), _ours_s(), time.perf_counter()
@@ -235,6 +245,9 @@ def main(argv=None) -> int:
                     flush=True,
                 )
                 shutil.rmtree(out, ignore_errors=True)
+            if "direct" in times:
+                for m in names:
+                    paired[m].append(times[m][-1] / times["direct"][-1])
         t_write, t_read, t_keys, n_columns = _store_read(tmp)
         # end to end, as `tdcflc sweep run` does it: a new LocalCluster of 2, its start included
         t0 = time.perf_counter()
@@ -252,43 +265,51 @@ def main(argv=None) -> int:
     per_run = {m: 1e3 * v / args.runs for m, v in med.items()}
     cpu_run = {m: 1e3 * statistics.median(v) / args.runs for m, v in cpu.items()}
     d = med["direct"]
+    ratio = {m: statistics.median(v) for m, v in paired.items()}
     rows = [
         f"| {m} | {per_run[m]:.1f} | {med[m]:.2f} | {min(times[m]):.2f}-{max(times[m]):.2f} "
-        f"| {med[m] / d:.3f} | {d / med[m]:.2f}x | {cpu_run[m]:.1f} "
-        f"| {statistics.median(foreign[m]):.2f} |"
+        f"| {ratio[m]:.3f} ({min(paired[m]):.3f}-{max(paired[m]):.3f}) | {1 / ratio[m]:.2f}x "
+        f"| {med[m] / d:.3f} | {cpu_run[m]:.1f} | {statistics.median(foreign[m]):.2f} |"
         for m in modes
     ]
-    over_serial = 100 * (med["serial"] / d - 1)
-    over_dask = 100 * (med["dask-1"] / d - 1)
+    over_serial = 100 * (ratio["serial"] - 1)
+    over_dask = 100 * (ratio["dask-1"] - 1)
     over_cpu = 100 * (cpu_run["dask-1"] / cpu_run["direct"] - 1)
+    over_dask_med = 100 * (med["dask-1"] / d - 1)
     body = "\n".join(
         [
             f"`python benchmarks/sweep_engine.py --runs {args.runs} --repeats {args.repeats}`: "
             f"{args.runs} runs of paper-ankle / mbar-model / {CONTROLLER} (the whole 3 s step, "
-            f"seeds 0-{args.runs - 1}) per sweep, each way {args.repeats} times, interleaved; "
-            f"medians. Load average (1 min) {load0[0]:.2f} at the start, {load1[0]:.2f} at the "
-            f"end, {min(loads):.2f}-{max(loads):.2f} after each timed sweep (2 cores, shared "
-            "with other work). The last column is the machine's busy CPU during the timed sweep "
-            "minus this benchmark's own processes (its clusters included), in cores: what other "
-            "work took from the 2 cores (median). CPU per run: the CPU time of this benchmark's "
+            f"seeds 0-{args.runs - 1}) per sweep, each way {args.repeats} times, interleaved "
+            f"in rotated order; medians. Load average (1 min) {load0[0]:.2f} at the start, "
+            f"{load1[0]:.2f} at the end, {min(loads):.2f}-{max(loads):.2f} after each timed "
+            "sweep (2 cores, shared with other work). Paired: each repeat's time of the way "
+            "over the direct loop's in the same repeat, median (and range) over the repeats. "
+            "The last column is the machine's busy CPU during the timed sweep minus this "
+            "benchmark's own processes (its clusters included), in cores: what other work took "
+            "from the 2 cores (median). CPU per run: the CPU time of this benchmark's "
             "processes (client, scheduler, workers) over the sweep, per run: the engine's cost "
             "that other work on the machine does not change.",
             "",
-            "| way | per run [ms] | sweep [s] (median) | range [s] | time / direct "
-            "| speed-up vs direct | CPU per run [ms] | other processes' CPU [cores] |",
-            "|---|---|---|---|---|---|---|---|",
+            "| way | per run [ms] | sweep [s] (median) | range [s] | time / direct, paired: "
+            "median (range) | speed-up vs direct, paired | median time / median direct "
+            "| CPU per run [ms] | other processes' CPU [cores] |",
+            "|---|---|---|---|---|---|---|---|---|",
             *rows,
             "",
-            f"- **Engine overhead per run** (target <= 5 %): serial executor (adapter, rows, "
-            f"Parquet store) {over_serial:+.1f} %; Dask with one worker process (plus "
-            f"scheduling, pickling, TCP) {over_dask:+.1f} % in wall time, {over_cpu:+.1f} % in "
-            "CPU time (client, scheduler and worker together).",
-            f"- **Speed-up with 2 local workers** (target >= 1.8x): {d / med['dask-2']:.2f}x "
-            f"against the direct loop, {med['dask-1'] / med['dask-2']:.2f}x against Dask with "
-            "one worker.",
+            f"- **Engine overhead per run** (target <= 5 %; paired medians): serial executor "
+            f"(adapter, rows, Parquet store) {over_serial:+.1f} %; Dask with one worker process "
+            f"(plus scheduling, pickling, TCP) {over_dask:+.1f} % in wall time "
+            f"({over_dask_med:+.1f} % as a ratio of the two medians), {over_cpu:+.1f} % in CPU "
+            "time (client, scheduler and worker together).",
+            f"- **Speed-up with 2 local workers** (target >= 1.8x; paired median): "
+            f"{1 / ratio['dask-2']:.2f}x against the direct loop ({d / med['dask-2']:.2f}x as a "
+            f"ratio of the medians), {med['dask-1'] / med['dask-2']:.2f}x against Dask with one "
+            "worker.",
             "- **A real distributed scheduler** (`dask scheduler` + `dask worker --nworkers 2 "
             "--nthreads 1`, separate processes, TCP on 127.0.0.1): "
-            f"{d / med['tcp-2']:.2f}x against the direct loop.",
+            f"{1 / ratio['tcp-2']:.2f}x against the direct loop (paired median; "
+            f"{d / med['tcp-2']:.2f}x as a ratio of the medians).",
             f"- Start-up, not in the times above: LocalCluster of 1 worker {start_1:.1f} s, of 2 "
             f"workers {start_2:.1f} s, the external scheduler and its 2 workers {start_t:.1f} s "
             "(medians); "

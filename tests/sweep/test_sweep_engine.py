@@ -256,3 +256,12 @@ def test_the_executors_local_cluster_gives_its_workers_the_quiet_settings(tmp_pa
     (tmp_path / "tdcflc.yaml").write_text(worker_config_yaml())
     from_file = dask.config.collect(paths=[str(tmp_path)], env={})
     assert {k: dask.config.get(k, config=from_file) for k in keys} == WORKER_CONFIG
+    # as a worker reads it: the file merged over Dask's defaults, whose malloc-trim threshold
+    # a file that leaves it out keeps (None unsets it: distributed's _get_env_variables)
+    merged = dask.config.merge(*dask.config.defaults, from_file)
+    environ = dask.config.get("distributed.nanny.pre-spawn-environ", config=merged)
+    assert "MALLOC_TRIM_THRESHOLD_" in environ and environ["MALLOC_TRIM_THRESHOLD_"] is None
+    default = dask.config.merge(*dask.config.defaults)
+    assert dask.config.get("distributed.nanny.pre-spawn-environ", config=default)[
+        "MALLOC_TRIM_THRESHOLD_"
+    ]  # what it unsets

@@ -48,6 +48,7 @@ WORKER_CONFIG: dict[str, object] = {
     "distributed.admin.system-monitor.interval": "10s",
     "distributed.worker.memory.monitor-interval": "10s",
     "distributed.nanny.pre-spawn-environ": {
+        "MALLOC_TRIM_THRESHOLD_": None,  # unset: Dask's default (65536) would be merged back
         "OMP_NUM_THREADS": 1,
         "MKL_NUM_THREADS": 1,
         "OPENBLAS_NUM_THREADS": 1,
@@ -58,7 +59,11 @@ profiler, the GIL and event-loop monitors at their defaults (every 10-20 ms) and
 ``MALLOC_TRIM_THRESHOLD_`` made a paper-ankle run ~8 % slower inside a worker than in a plain
 process; with these it runs as fast (docs/sweep.md "Speed"). The dashboard still works; its
 profile page is then empty. Workers you start yourself (``--scheduler``) keep their own
-configuration: give them the same keys (:func:`worker_config_yaml`). A nanny also writes its
+configuration: give them the same keys (:func:`worker_config_yaml`). ``MALLOC_TRIM_THRESHOLD_``
+is set to None, which Dask reads as "unset": a configuration file is merged with Dask's
+defaults, so leaving it out of the file kept the default's 65536, and the workers of a
+``dask worker`` given the file ran 7 % more CPU per run than a LocalCluster's (measured: 7.77
+against 7.23 s of worker CPU for the same 40 runs; benchmarks/sweep_engine.py ``tcp-2``). A nanny also writes its
 pre-spawn environment into the client process's ``os.environ`` and an existing value wins, so
 after a default cluster in the same process later workers still get ``MALLOC_TRIM_THRESHOLD_``."""
 
