@@ -63,9 +63,10 @@ configuration: give them the same keys (:func:`worker_config_yaml`). ``MALLOC_TR
 is set to None, which Dask reads as "unset": a configuration file is merged with Dask's
 defaults, so leaving it out of the file kept the default's 65536, and the workers of a
 ``dask worker`` given the file ran 7 % more CPU per run than a LocalCluster's (measured: 7.77
-against 7.23 s of worker CPU for the same 40 runs; benchmarks/sweep_engine.py ``tcp-2``). A nanny also writes its
-pre-spawn environment into the client process's ``os.environ`` and an existing value wins, so
-after a default cluster in the same process later workers still get ``MALLOC_TRIM_THRESHOLD_``."""
+against 7.23 s of worker CPU for the same 40 runs; benchmarks/sweep_engine.py ``tcp-2``).
+A nanny also writes its pre-spawn environment into the client process's ``os.environ`` and an
+existing value wins, so after a default cluster in the same process later workers still get
+``MALLOC_TRIM_THRESHOLD_``."""
 
 
 def worker_config_yaml() -> str:
