@@ -104,7 +104,10 @@ def _tune(args) -> int:
     executor = "serial" if jobs == 1 else args.executor
     print(f"tdcflc tune: runs on {executor}, store {store}", file=sys.stderr)
     # SIGTERM: the pool's workers are stopped with the run, the rows so far are written
-    with terminate_on_sigterm(), EnginePool(store, executor=executor, workers=jobs) as pool:
+    with (
+        terminate_on_sigterm(),
+        EnginePool(store, executor=executor, workers=jobs, announce=not args.no_progress) as pool,
+    ):
         data = tune(
             args.preset,
             args.setting,

@@ -8,7 +8,7 @@
 (docs/sweep.md).
 """
 
-from tdcflc.sweep.engine import SweepOutcome, run_sweep
+from tdcflc.sweep.engine import SweepOutcome, SweepSession, run_sweep
 from tdcflc.sweep.params import PARAMETERS
 from tdcflc.sweep.runs import RunSpec
 from tdcflc.sweep.spec import SweepSpec, load_spec, parse_spec, spec_from_dict
@@ -20,6 +20,7 @@ __all__ = [
     "ResultStore",
     "RunSpec",
     "SweepOutcome",
+    "SweepSession",
     "SweepSpec",
     "load_spec",
     "parse_spec",

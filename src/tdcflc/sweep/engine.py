@@ -83,7 +83,10 @@ class SweepSession:
         batch_rows: int = 1000,
         batch_seconds: float = 10.0,
         progress: bool = True,
+        announce: bool | None = None,
     ) -> None:
+        """``progress``: the messages and bar of each spec; ``announce``: the executor's and
+        the dashboard's address when the executor starts (default: ``progress``)."""
         if isinstance(batch_rows, bool) or not isinstance(batch_rows, int) or batch_rows < 1:
             raise ParameterError(f"batch_rows must be an integer >= 1, got {batch_rows!r}")
         if not batch_seconds >= 0:
@@ -99,6 +102,7 @@ class SweepSession:
         )
         self.batch_rows, self.batch_seconds = batch_rows, float(batch_seconds)
         self.progress = progress
+        self.announce = progress if announce is None else announce
         self.store: ResultStore | None = None
         self._started = False
         self._pending: list[dict] = []
@@ -133,10 +137,10 @@ class SweepSession:
     def _start(self) -> None:
         self.executor.__enter__()
         self._started = True
-        _say(self.progress, f"executor: {self.executor.describe()}")
+        _say(self.announce, f"executor: {self.executor.describe()}")
         link = self.executor.dashboard_link
         if link:
-            _say(self.progress, f"dashboard: {link}{_bokeh_note()}")
+            _say(self.announce, f"dashboard: {link}{_bokeh_note()}")
 
     def run(
         self,

@@ -51,7 +51,8 @@ class EnginePool:
 
     ``executor``, ``workers``, ``scheduler``, ``client``: as :func:`tdcflc.sweep.run_sweep`
     (``processes`` by default: on one machine it is as fast as Dask's LocalCluster is slow to
-    start, docs/sweep.md "Speed").
+    start, docs/sweep.md "Speed"); ``announce``: print the executor and the dashboard's address
+    when the executor starts.
     """
 
     def __init__(
@@ -63,6 +64,7 @@ class EnginePool:
         scheduler: str | None = None,
         client=None,
         name: str = "tune",
+        announce: bool = False,
     ) -> None:
         self.session = SweepSession(
             out,
@@ -70,7 +72,8 @@ class EnginePool:
             scheduler=scheduler,
             client=client,
             workers=workers,
-            progress=False,
+            progress=False,  # the caller's bars count the designs or runs
+            announce=announce,  # the executor and Dask's dashboard, once, when it starts
         )
         self.base = dataclasses.replace(tune_spec(), name=name, source="")
         self.jobs = getattr(self.session.executor, "n_workers", 1)
