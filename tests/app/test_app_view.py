@@ -104,6 +104,24 @@ def test_a_reset_by_the_viewer_restarts_the_loop(ankle):
     np.testing.assert_array_equal(live.data.qpos, ankle.initial_qpos)
 
 
+def test_a_backspace_whose_reset_comes_before_its_key_restarts_once_as_the_key(ankle, capsys):
+    """The viewer resets the data in the sync after Backspace; when that sync comes before the
+    key is handled, the reset is the key's restart (not "the viewer reset"), and only one."""
+    live = _live(ankle)
+    live.advance_to(0.0), live.advance_to(0.2)
+    session = view._Session(live)
+    session.keys.extend([view.KEY_BACKSPACE])  # queued by the viewer's thread, not yet handled
+    mujoco.mj_resetData(live.loop.model, live.data)  # that Backspace's reset, in sync
+    session.after_sync(live.data)
+    assert live.loop.tick == 0 and not session.keys  # restarted, the key used up
+    out = capsys.readouterr().out
+    assert "restart (tdc-flc)" in out and "the viewer reset" not in out
+    live.advance_to(1.0), live.advance_to(1.1)
+    session.handle_keys()
+    session.after_sync(live.data)
+    assert live.loop.tick == 100  # no second restart
+
+
 class _Viewer:
     """What perturbation_force reads of the viewer: its lock and its (real) MjvPerturb."""
 

@@ -236,7 +236,11 @@ class _Session:
         itself (its Reset button; the data's clock is then behind the loop's)."""
         live = self.live
         if not self._restart and data.time + 0.5 * live.loop.dt_s < live.loop.time_s:
-            self.log(f"the viewer reset the simulation: restart ({live.controller})")
+            if KEY_BACKSPACE in self.keys:  # the viewer's own Backspace reset came first
+                self.keys.remove(KEY_BACKSPACE)  # (its key not yet handled): that restart
+                self.log(f"restart ({live.controller})")
+            else:
+                self.log(f"the viewer reset the simulation: restart ({live.controller})")
             self._restart = True
         if self._restart:
             live.restart()
