@@ -113,6 +113,11 @@ def test_a_stage_that_raises_is_recorded_and_the_command_exits_4(tmp_path, monke
 
     monkeypatch.setattr(ex, "prepare", broken)
     monkeypatch.setattr("tdcflc.app.figures.fis_figures", lambda run, figures: None)
+    # the engine's workers keep a prepared preset per process (sweep.rows._prepared), and forked
+    # workers inherit this process's: an earlier test's would bypass the broken prepare
+    from tdcflc.sweep import rows
+
+    rows._prepared.cache_clear()
     out = tmp_path / "run"
     args = ["reproduce", "--quick", "--out", str(out), "--no-progress", "--no-render"]
     assert main(args) == 4

@@ -168,3 +168,23 @@ def test_a_store_of_designs_reports_each_design_by_its_digest(tmp_path):
     assert "Swept parameters: `correction.design`" in text
     assert (out / "frontier.png").is_file()
     assert not list(out.glob("*_vs_correction.design.png"))  # no axis for a design
+
+
+def test_a_run_of_an_earlier_spec_of_the_session_is_not_run_again_before_it_is_written(tmp_path):
+    """tune's quick section scores plain TDC on seed 1000, its full section again within the
+    same 10 s batch: one run, one row."""
+    ran = []
+    with EnginePool(tmp_path / "s", executor="serial") as pool:
+        session_run = pool.session.run
+
+        def counting(spec, **kw):
+            o = session_run(spec, **kw)
+            ran.append(o.n_ran)
+            return o
+
+        pool.session.run = counting
+        first = pool.map(_jobs([("tdc", None)], (1000,)))
+        both = pool.map(_jobs([("tdc", None)], (1000, 1001)))
+        assert pool.session._pending  # nothing written yet: both runs wait for the batch
+    assert ran == [1, 1] and both[0] == first[0]
+    assert ResultStore(tmp_path / "s").table(["key"]).num_rows == 2

@@ -160,7 +160,9 @@ class SweepSession:
         runs = spec.expand() if runs is None else runs
         store = self.store
         store.save_spec(spec.digest, spec.source or _as_toml_comment(spec))
-        stored = store.keys()
+        # the rows written and those this session holds for its next batch: a run an earlier
+        # spec of the session ran is not run again before that batch is written
+        stored = store.keys() | {r["key"] for r in self._pending}
         todo = [r for r in runs if r.key not in stored]
         n_skipped = len(runs) - len(todo)
         _say(
