@@ -47,7 +47,8 @@ def test_our_darwin_presets_are_those_of_before_robots_were_values():
     assert p.disturbances["l_ankle_pitch"] == PAPER_DISTURBANCE
     assert p.model_torque_limit_nm == 2.5 and p.design_file == "paper-ankle"
     assert [s.name for s in p.settings] == [
-        "mbar-model", "mbar-paper", "mbar-model-limit2.5", "noise-1ms", "noise-100ms", "relay",
+        "mbar-model", "mbar-paper", "mbar-model-limit2.5", "mbar-model-limit6", "noise-1ms",
+        "noise-100ms", "relay",
     ]  # fmt: skip
     wb = get_preset("whole-body")
     assert wb.settings[0].torque_limit_nm == 2.5 and len(wb.test_joints) == 24

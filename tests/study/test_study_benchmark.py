@@ -81,3 +81,53 @@ def test_the_commands_defaults_are_the_budgets():
     assert (cmd.REPEATS, cmd.N_DENSE, cmd.N_BOOT) == (d.repeats, d.n_dense, d.n_boot)
     assert (cmd.PARTICLES, cmd.ITERATIONS) == (REPEAT_BUDGET.particles, REPEAT_BUDGET.iterations)
     assert cmd.TV_LEVELS == REPEAT_BUDGET.tv_levels and d.tune == REPEAT_BUDGET
+
+
+@pytest.mark.slow
+def test_carry_over_scores_the_same_designs_under_another_setting_untuned():
+    from tdcflc.study.benchmark import carry_over
+
+    tune = TuneBudget(seeds=(1000,), tv_levels=(1.5,), particles=4, iterations=1)
+    budget = BenchmarkBudget(repeats=2, tune=tune, seeds=tuple(range(2000, 2005)), n_boot=100)
+    fams = ("tdc-ivf", "tdc-flc")
+    src = run_benchmark(FormulaPool(), budget=budget, families=fams, progress=False)
+    pool = FormulaPool()
+    res = carry_over(pool, src, "mbar-model-limit6", seeds=range(2000, 2003), progress=False)
+    # no tuning: every run is a held-out seed, under the new setting, of a source design
+    assert {j.seed for j in pool.seen} == {2000, 2001, 2002}
+    assert {j.setting for j in pool.seen} == {"mbar-model-limit6"}
+    for c in fams:
+        got = [[d["params"] for d in r] for r in res["heldout"][c]]
+        assert got == [[d["params"] for d in r] for r in src["heldout"][c]]
+    assert res["carried_over_from"]["setting"] == "mbar-model"
+    assert "not tuned under the limit" in res["carried_over_from"]["note"]
+    assert res["wall_time_s"]["tuning"] == 0.0 and res["setting"] == "mbar-model-limit6"
+    with pytest.raises(ParameterError, match="source benchmark's own"):
+        carry_over(pool, src, "mbar-model", progress=False)
+    with pytest.raises(ParameterError, match="not a benchmark result"):
+        carry_over(pool, {"schema": "other"}, "mbar-model-limit6", progress=False)
+
+
+def test_the_command_refuses_a_carry_over_file_that_is_not_a_benchmark(tmp_path, capsys):
+    from tdcflc.app.main import main
+
+    bad = tmp_path / "bad.json"
+    out = tmp_path / "out.json"
+    for text, why in (("[1, 2]", "not a tdcflc benchmark result"),
+                      ("{not json", "not a readable JSON file")):  # fmt: skip
+        bad.write_text(text)
+        argv = ["benchmark", "--carry-over", str(bad), "--out", str(out), "--no-progress"]
+        assert main(argv) != 0
+        assert why in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_the_limit_setting_is_declared_for_the_benchmark_and_not_run_by_reproduce():
+    from tdcflc.study import experiments as ex
+    from tdcflc.study.declaration import BENCHMARK_LIMIT_SETTING
+    from tdcflc.sweep.runs import setting_names
+
+    st = ex.get_preset("paper-ankle").setting(BENCHMARK_LIMIT_SETTING)
+    assert st.torque_limit_nm == 6.0 and st.mbar == "model" and not st.reproduce
+    assert BENCHMARK_LIMIT_SETTING in setting_names("paper-ankle")
+    assert BENCHMARK_LIMIT_SETTING not in setting_names("paper-ankle", reproduce=True)

@@ -68,7 +68,7 @@ def test_paper_ankle_model_has_the_paper_joint_properties():
         if limit is None:
             assert model.actuator_ctrllimited[act] == 0
         else:
-            assert tuple(model.actuator_ctrlrange[act]) == (-2.5, 2.5)
+            assert tuple(model.actuator_ctrlrange[act]) == (-limit, limit)
         other = model.joint("r_knee_pitch")
         assert model.jnt_stiffness[other.id] == 0.0
 

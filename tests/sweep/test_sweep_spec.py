@@ -42,8 +42,20 @@ def test_settings_all_takes_each_presets_own_settings():
     s = spec_from_dict(
         {"presets": ["paper-ankle", "whole-body"], "controllers": ["tdc"], "seeds": [0, 1]}
     )
-    n_settings = sum(len(ex.get_preset(p).settings) for p in ("paper-ankle", "whole-body"))
+    presets = [ex.get_preset(p) for p in ("paper-ankle", "whole-body")]
+    n_settings = sum(1 for p in presets for st in p.settings if st.reproduce)
     assert s.n_runs == n_settings * 2 == len(s.expand())
+    # a setting reproduce does not run (the benchmark's 6 N m limit) only when named
+    assert "mbar-model-limit6" not in {r.setting for r in s.expand()}
+    named = spec_from_dict(
+        {
+            "presets": ["paper-ankle"],
+            "settings": ["mbar-model-limit6"],
+            "controllers": ["tdc"],
+            "seeds": [0],
+        }
+    )
+    assert [r.setting for r in named.expand()] == ["mbar-model-limit6"]
 
 
 def test_the_key_is_the_configuration_not_its_spelling():
@@ -210,6 +222,7 @@ def test_shipped_reproduce_specs_are_reproduces_monte_carlo():
             (p, st.name, c, seed)
             for p in ex.PRESET_NAMES
             for st in ex.get_preset(p).settings
+            if st.reproduce
             for c in st.controller_list()
             for seed in range(seeds)
         }

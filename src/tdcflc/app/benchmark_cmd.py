@@ -25,7 +25,8 @@ def register(subparsers) -> None:
         "runs go through the sweep engine's store: the same command resumes a killed run.",
     )
     b.add_argument("preset", nargs="?", default="paper-ankle")
-    b.add_argument("--setting", default="mbar-model")
+    b.add_argument("--setting", help="the preset's setting (mbar-model; with --carry-over "
+                   "mbar-model-limit6)")  # fmt: skip
     b.add_argument("--seeds", type=int, default=SEEDS,
                    help=f"held-out seeds, from {FIRST_SEED} ({SEEDS})")  # fmt: skip
     b.add_argument("--repeats", type=int, default=REPEATS, help=f"tuning repeats ({REPEATS})")
@@ -37,6 +38,12 @@ def register(subparsers) -> None:
     b.add_argument("--n-dense", type=int, default=N_DENSE,
                    help=f"TV targets of each repeat's dense selection ({N_DENSE})")  # fmt: skip
     b.add_argument("--n-boot", type=int, default=N_BOOT, help=f"bootstrap draws ({N_BOOT})")
+    b.add_argument("--families", nargs="+", metavar="NAME",
+                   help="only these correction families (default: every one)")  # fmt: skip
+    b.add_argument("--carry-over", metavar="FILE",
+                   help="no tuning: run the designs of this earlier benchmark's results "
+                   "under --setting (default then: the 6 N m ankle limit, mbar-model-limit6) "
+                   "on --seeds held-out seeds; preset and tuning options: the file's")  # fmt: skip
     b.add_argument("--out", metavar="FILE", default="benchmark.json")
     add_overwrite_option(b, "replace an existing --out file")
     b.add_argument("--store", metavar="DIR", help="the sweep store (default: --out's .store)")
@@ -45,6 +52,7 @@ def register(subparsers) -> None:
                    help="run on this Dask scheduler instead of local processes")  # fmt: skip
     b.add_argument("--no-progress", action="store_true")
     b.set_defaults(func=_benchmark)
+    register_report(subparsers)
 
 
 def budget_of(args):
@@ -83,14 +91,30 @@ def _benchmark(args) -> int:
     import sys
     from pathlib import Path
 
+    from tdcflc.errors import ParameterError
     from tdcflc.files import check_output_path
+    from tdcflc.files.atomic import atomic_write_text
     from tdcflc.processes import check_workers, terminate_on_sigterm
     from tdcflc.study import experiments as ex
-    from tdcflc.study.benchmark import per_run_s, run_benchmark
+    from tdcflc.study.benchmark import carry_over, check_families, per_run_s, run_benchmark
+    from tdcflc.study.declaration import BENCHMARK_LIMIT_SETTING
     from tdcflc.sweep.pool import EnginePool
 
     budget = budget_of(args)  # every count checked before any work
     jobs, note = check_workers("--jobs", args.jobs)
+    check_families(args.families)
+    source = None
+    if args.carry_over:
+        src = Path(args.carry_over)
+        try:
+            source = json.loads(src.read_text())
+        except (OSError, ValueError) as e:
+            raise ParameterError(f"--carry-over {src}: not a readable JSON file ({e})") from None
+        if not isinstance(source, dict) or "preset" not in source:
+            raise ParameterError(f"--carry-over {src}: not a tdcflc benchmark result")
+        args.preset = source["preset"]
+        args.setting = args.setting or BENCHMARK_LIMIT_SETTING
+    args.setting = args.setting or "mbar-model"
     ex.get_preset(args.preset).setting(args.setting)
     out = Path(args.out)
     check_output_path(out, overwrite=args.overwrite, suffixes=(".json",), what="--out")
@@ -109,14 +133,24 @@ def _benchmark(args) -> int:
             announce=not args.no_progress,
         ) as pool,  # fmt: skip
     ):
-        res = run_benchmark(
-            pool, args.preset, args.setting, budget=budget, progress=not args.no_progress
-        )
+        if source is None:
+            res = run_benchmark(
+                pool,
+                args.preset,
+                args.setting,
+                budget=budget,
+                families=args.families,
+                progress=not args.no_progress,
+            )
+        else:
+            res = carry_over(
+                pool, source, args.setting, seeds=budget.seeds, progress=not args.no_progress
+            )
         workers = int(pool.jobs)
     res["command"] = "tdcflc benchmark " + " ".join(sys.argv[2:])
     res["workers"] = workers
     res["per_run_s_x_workers"] = per_run_s(res, workers)
-    out.write_text(json.dumps(res, indent=1, allow_nan=False, default=_nan_none))
+    atomic_write_text(out, json.dumps(res, indent=1, allow_nan=False, default=_nan_none))
     print(summary_table(res))
     print(f"wrote {out}")
     return 0
@@ -158,3 +192,93 @@ def summary_table(res) -> str:
             lines.append(f"| {c} | " + " | ".join(cells) + " |")
     lines.append("(intervals: 95 %, held-out seeds and tuning repeats)")
     return "\n".join(lines)
+
+
+def register_report(subparsers) -> None:
+    r = subparsers.add_parser(
+        "benchmark-report",
+        help="the benchmark's summary, report and frontier figure from its results "
+        "(the main setting first, then its carry-overs)",
+        description="Reads tdcflc benchmark results (the tuned one first, then carry-overs of "
+        "its designs to other settings, e.g. the 6 N m ankle limit), the plant's health of "
+        "their held-out runs from each result's store, and writes a new folder with "
+        "summary.json (what the package ships as tdcflc/data/benchmark/paper-ankle.json), "
+        "benchmark.md and benchmark_frontier.png.",
+    )
+    r.add_argument("results", nargs="+", metavar="RESULT.json")
+    r.add_argument("--store", metavar="DIR", action="append",
+                   help="the store of each result, in order (default: RESULT.store)")  # fmt: skip
+    r.add_argument("--out", metavar="DIR", required=True, help="the new folder")
+    from tdcflc.app.options import add_overwrite_option
+
+    add_overwrite_option(r, "replace an existing --out folder")
+    r.set_defaults(func=_benchmark_report)
+
+
+def store_health(store, setting: str, seeds) -> dict:
+    """The plant's health of ``setting``'s runs on ``seeds`` in a sweep store, per controller
+    (:func:`tdcflc.sweep.summary.summarize_rows`' ``health``)."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+    import pyarrow.dataset as ds
+
+    from tdcflc.sweep.store import ResultStore
+    from tdcflc.sweep.summary import summarize_rows
+
+    flt = (ds.field("setting") == setting) & pc.is_in(
+        ds.field("seed"), value_set=pa.array([int(s) for s in seeds], pa.int64())
+    )
+    rows = ResultStore(store).table(filter=flt).to_pylist()
+    out = {}
+    for preset in summarize_rows(rows).values():
+        for c, e in preset.get(setting, {}).items():
+            if e.get("health") is not None:
+                out[c] = e["health"]
+    return out
+
+
+def _benchmark_report(args) -> int:
+    import json
+    import sys
+    from pathlib import Path
+
+    from tdcflc.errors import ParameterError
+    from tdcflc.files import RunDir
+    from tdcflc.report.benchmark import markdown
+    from tdcflc.report.benchmark_figures import benchmark_frontier_figure
+    from tdcflc.report.benchmark_summary import summarize
+    from tdcflc.report.style import figure_writer
+
+    paths = [Path(p) for p in args.results]
+    stores = (
+        [Path(s) for s in args.store] if args.store else [p.with_suffix(".store") for p in paths]
+    )
+    if len(stores) != len(paths):
+        raise ParameterError(
+            f"--store given {len(stores)} times for {len(paths)} results; valid: once per "
+            "result, in order, or not at all"
+        )
+    results = []
+    for p, s in zip(paths, stores, strict=True):
+        try:
+            results.append(json.loads(p.read_text()))
+        except (OSError, ValueError) as e:
+            raise ParameterError(f"result {p}: not a readable JSON file ({e})") from None
+        if not (s / "store.json").is_file():
+            raise ParameterError(f"--store {s}: not a sweep store (no store.json) for {p}")
+    out = Path(args.out)
+    run = RunDir.create(root=out.parent, name=out.name, overwrite=args.overwrite,
+                        command="benchmark-report")  # fmt: skip
+    with run:
+        health = [
+            store_health(s, r["setting"], r["budget"]["seeds"])
+            for r, s in zip(results, stores, strict=True)
+        ]
+        command = "tdcflc benchmark-report " + " ".join(sys.argv[2:])
+        summary = summarize(results, health, command=command)
+        run.write_json("summary.json", summary)
+        run.write_text("benchmark.md", markdown(summary))
+        run.write_with("benchmark_frontier.png", figure_writer(benchmark_frontier_figure(summary)))
+    print(markdown(summary).split("## Setting")[0].strip())
+    print(f"wrote {out}")
+    return 0

@@ -23,7 +23,7 @@ def experiment_json(prepared: ex.Prepared, summary: Mapping, seeds: list[int]) -
     p = prepared
     preset = p.preset
     settings = {}
-    for s in preset.settings:
+    for s in (s for s in preset.settings if s.reproduce or s.name in summary):
         mbar = p.mbar(s)
         dist = preset.disturbances_for(s.name)
         first = next(iter(dist.values()), None)

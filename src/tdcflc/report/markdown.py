@@ -30,6 +30,7 @@ from tdcflc.report._mdformat import (
     md_fence,
     md_text,
 )
+from tdcflc.report.benchmark import benchmark_pointer
 from tdcflc.report.frontier_section import frontier_section
 from tdcflc.report.health import plant_health_section
 from tdcflc.report.schema import SCHEMA, problems
@@ -252,6 +253,7 @@ def render_report(
     lines += _header(results)
     lines += paper_comparison_section(results)
     lines += frontier_section(results)
+    lines += benchmark_pointer(results)
     lines += plant_health_section(results)
     lines += _experiments(results, keys)
     lines += _messages(results)

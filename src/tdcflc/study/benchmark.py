@@ -95,7 +95,8 @@ class BenchmarkBudget:
         return d
 
 
-def _families(names: Sequence[str] | None) -> tuple[str, ...]:
+def check_families(names: Sequence[str] | None) -> tuple[str, ...]:
+    """``names`` checked against the benchmark's families (None: all of them, declared order)."""
     valid = registered_families(benchmark=True)
     fams = tuple(c for c in benchmark_controllers() if c in valid) if names is None else names
     for c in fams:
@@ -114,8 +115,7 @@ def run_benchmark(
     progress: bool = True,
 ) -> dict:
     """The benchmark's results (module doc; JSON-able, ``schema`` :data:`SCHEMA`)."""
-    fams = _families(families)
-    pairs = [(a, b) for a, b in BENCHMARK_COMPARISONS if a in fams and b in fams]
+    fams = check_families(families)
     t0 = time.perf_counter()
     repeats = []
     for r in range(int(budget.repeats)):
@@ -123,13 +123,100 @@ def run_benchmark(
         sec = tune_section(pool, preset, setting, b, family_names=fams, progress=progress)
         tdc_tv = float(sec["tdc"]["mean_tv_nm"])
         chosen = {
-            c: select_dense(
-                sec["families"][c]["frontier"], tdc_tv, n=budget.n_dense, tv_range=budget.tv_range
-            )
+            c: [
+                d["params"]
+                for d in select_dense(
+                    sec["families"][c]["frontier"],
+                    tdc_tv,
+                    n=budget.n_dense,
+                    tv_range=budget.tv_range,
+                )
+            ]
             for c in fams
         }
         repeats.append({"pso_seed": r, "section": sec, "chosen": chosen})
     t_tune = time.perf_counter() - t0
+    res = _heldout(pool, preset, setting, fams, [rep["chosen"] for rep in repeats], budget,
+                   progress=progress)  # fmt: skip
+    res["runs"] += _tuning_runs(budget, len(fams))
+    res["wall_time_s"] = {"tuning": t_tune, "heldout": res.pop("wall_time_heldout_s")}
+    res["training"] = [
+        {"pso_seed": rep["pso_seed"]} | {k: rep["section"][k] for k in ("tdc", "defaults")}
+        for rep in repeats
+    ]
+    return res
+
+
+def carry_over(
+    pool: DesignPool,
+    source: Mapping,
+    setting: str,
+    *,
+    seeds: Sequence[int] | None = None,
+    n_boot: int | None = None,
+    progress: bool = True,
+) -> dict:
+    """The designs of an earlier benchmark (``source``, its results) scored under another
+    ``setting`` of its preset, untuned there (the torque-limited comparison: module doc), on
+    ``seeds`` (default the source's held-out seeds). Same schema; ``carried_over_from`` says
+    from where."""
+    try:
+        if source.get("schema") != SCHEMA:
+            raise KeyError("schema")
+        preset, src_setting = source["preset"], source["setting"]
+        fams = tuple(source["families"])
+        held = source["heldout"]
+        n_rep = int(source["budget"]["repeats"])
+        chosen = [
+            {c: [d["params"] for d in held[c][r]] if r < len(held[c]) else [] for c in fams}
+            for r in range(n_rep)
+        ]
+        b = dict(source["budget"])
+    except (KeyError, TypeError, IndexError) as e:
+        raise ParameterError(
+            f"the carry-over source is not a benchmark result (schema {SCHEMA!r}; missing or "
+            f"malformed {e})"
+        ) from None
+    if setting == src_setting:
+        raise ParameterError(
+            f"setting {setting!r} is the source benchmark's own; valid: another setting of "
+            f"preset {preset!r}"
+        )
+    budget = BenchmarkBudget(
+        repeats=n_rep,
+        tune=TuneBudget.from_json(b["tune"]),
+        seeds=tuple(b["seeds"] if seeds is None else seeds),
+        n_dense=b["n_dense"],
+        tv_range=tuple(b["tv_range"]),
+        tv_ratios=tuple(b["tv_ratios"]),
+        n_boot=b["n_boot"] if n_boot is None else n_boot,
+    )
+    res = _heldout(pool, preset, setting, fams, chosen, budget, progress=progress)
+    res["wall_time_s"] = {"tuning": 0.0, "heldout": res.pop("wall_time_heldout_s")}
+    res["carried_over_from"] = {
+        "setting": src_setting,
+        "created_utc": source.get("created_utc"),
+        "command": source.get("command"),
+        "note": f"designs tuned under {src_setting!r} (no torque limit) and run unchanged "
+        f"under {setting!r}: carried over, not tuned under the limit",
+    }
+    res["training"] = source.get("training", [])
+    return res
+
+
+def _heldout(
+    pool: DesignPool,
+    preset: str,
+    setting: str,
+    fams: Sequence[str],
+    chosen: Sequence[Mapping[str, Sequence[Mapping]]],
+    budget: BenchmarkBudget,
+    *,
+    progress: bool,
+) -> dict:
+    """Steps 3-4 of the module doc: ``chosen`` (per repeat, family -> design params) and the
+    references scored on ``budget.seeds`` under ``setting``, and the comparisons."""
+    pairs = [(a, b) for a, b in BENCHMARK_COMPARISONS if a in fams and b in fams]
     batch: dict[str, tuple[str, Mapping | None]] = {}
 
     def add(c, d):
@@ -137,13 +224,13 @@ def run_benchmark(
 
     add("tdc", None)
     add("tdc-flc-paper-scales", None)
-    for rep in repeats:
+    for rep in chosen:
         for c in fams:
-            for d in rep["chosen"][c]:
-                add(c, d["params"])
+            for d in rep[c]:
+                add(c, d)
     items = list(batch.items())
     t1 = time.perf_counter()
-    with progress_bar(total=len(items) * len(budget.seeds), desc="benchmark held-out",
+    with progress_bar(total=len(items) * len(budget.seeds), desc=f"benchmark held-out {setting}",
                       unit="run", disable=not progress) as bar:  # fmt: skip
         scored = score_designs(pool, preset, setting, [v for _, v in items], budget.seeds, bar=bar)
     t_held = time.perf_counter() - t1
@@ -153,11 +240,11 @@ def run_benchmark(
         raise SimulationError(f"plain TDC failed on held-out seeds ({st}): it is the reference")
     held: dict[str, list[list[DesignScores]]] = {c: [] for c in fams}
     failed: dict[str, int] = {c: 0 for c in fams}
-    for rep in repeats:
+    for rep in chosen:
         for c in fams:
             ok = []
-            for d in rep["chosen"][c]:
-                sc, _ = by_key[design_key(c, d["params"])]
+            for d in rep[c]:
+                sc, _ = by_key[design_key(c, d)]
                 if sc is None:
                     failed[c] += 1
                 else:
@@ -167,7 +254,6 @@ def run_benchmark(
     usable = {c: r for c, r in usable.items() if r}
     pairs = [(a, b) for a, b in pairs if a in usable and b in usable]
     kw = dict(tv_ratios=budget.tv_ratios, tv_range=budget.tv_range, n_boot=budget.n_boot)
-    n_runs = len(items) * len(budget.seeds) + _tuning_runs(budget, len(fams))
     return {
         "schema": SCHEMA,
         "created_utc": utc_timestamp(),
@@ -177,22 +263,14 @@ def run_benchmark(
         "families": list(fams),
         "comparisons": [list(p) for p in pairs],
         "tdc": tdc.to_json(),
-        "selected_per_repeat": {c: [len(rep["chosen"][c]) for rep in repeats] for c in fams},
+        "selected_per_repeat": {c: [len(rep[c]) for rep in chosen] for c in fams},
         "failed_designs": failed,
         "heldout": {c: [[d.to_json() for d in r] for r in reps] for c, reps in held.items()},
         "comparison": compare(usable, tdc, pairs, **kw),
         "comparison_seeds_only": compare(usable, tdc, pairs, include_repeats=False, **kw),
-        "untuned": _untuned(by_key, repeats, tdc),
-        "training": [
-            {
-                "pso_seed": rep["pso_seed"],
-                "tdc": rep["section"]["tdc"],
-                "defaults": rep["section"]["defaults"],
-            }
-            for rep in repeats
-        ],
-        "runs": n_runs,
-        "wall_time_s": {"tuning": t_tune, "heldout": t_held},
+        "untuned": _untuned(by_key, tdc),
+        "runs": len(items) * len(budget.seeds),
+        "wall_time_heldout_s": t_held,
     }
 
 
@@ -201,7 +279,7 @@ def _tuning_runs(budget: BenchmarkBudget, n_families: int) -> int:
     return int(budget.repeats) * (n_families * per + len(budget.tune.seeds))
 
 
-def _untuned(by_key, repeats, tdc: DesignScores) -> dict:
+def _untuned(by_key, tdc: DesignScores) -> dict:
     """The printed rule table at the paper's own scales against TDC (a seed-only interval: one
     design). The printed table at tuned scales (``tdc-flc-paper``) is reproduce's: the sweep's
     ``correction.design`` acts on tuned families only, so it does not run here."""

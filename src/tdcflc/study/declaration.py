@@ -74,6 +74,11 @@ BENCHMARK_COMPARISONS: tuple[tuple[str, str], ...] = (
 """(a, b) of the benchmark: the FLC against the linear corrections, the equal-capacity baseline
 and the two literature variants (:mod:`tdcflc.study.uncertainty`)."""
 
+BENCHMARK_LIMIT_SETTING = "mbar-model-limit6"
+"""The paper-ankle setting of the benchmark's torque-limited comparison: the ankle limited to an
+MX-64-class servo's 6 N m (the hardware study's ``mx64-like``), the designs carried over from the
+unlimited benchmark (``tdcflc benchmark --carry-over``)."""
+
 
 HARDWARE_CONTROLLERS: tuple[str, ...] = ("pd", "tdc", "tdc-ivf", "tdc-tsm", "tdc-flc")
 """The built-in controllers the hardware study runs (:func:`hardware_controllers` adds the

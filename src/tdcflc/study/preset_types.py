@@ -39,6 +39,9 @@ class Setting:
     """Replaces the Coulomb model of every joint's disturbance ("frictionloss" or "explicit")."""
     controllers: tuple[str, ...] | None = None
     """The controllers run in this setting (None: every registered controller)."""
+    reproduce: bool = True
+    """Run by ``tdcflc reproduce`` (and a sweep's ``settings = "all"``); False: a setting that
+    the benchmark and ``tdcflc run``/``sweep`` use when named (the torque-limited comparison)."""
 
     def __post_init__(self) -> None:
         check_choice("setting mbar", self.mbar, ("model", "paper"))
@@ -76,7 +79,7 @@ class Setting:
             "noise_sample_time_s": self.noise_sample_time_s,
             "coulomb_model": self.coulomb_model,
             "controllers": list(self.controller_list()),
-        }
+        } | ({} if self.reproduce else {"reproduce": False})
 
 
 FIGURE_SETS: tuple[str, ...] = ("ankle", "walk")

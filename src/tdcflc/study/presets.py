@@ -24,7 +24,13 @@ import numpy as np
 from tdcflc.control import BUILTIN_NAMES
 from tdcflc.errors import check_choice
 from tdcflc.sim.disturbances import PAPER_DISTURBANCE, JointDisturbance
-from tdcflc.study.declaration import PAPER_JOINT_ROLE, PLANT_VARIANT_CONTROLLERS, mbar_controllers
+from tdcflc.sim.hardware import MX64_LIKE
+from tdcflc.study.declaration import (
+    BENCHMARK_LIMIT_SETTING,
+    PAPER_JOINT_ROLE,
+    PLANT_VARIANT_CONTROLLERS,
+    mbar_controllers,
+)
 from tdcflc.study.preset_names import PRESET_NAMES
 from tdcflc.study.preset_types import (  # noqa: F401 (re-exported: the presets' API)
     FIGURE_SETS,
@@ -124,6 +130,16 @@ def paper_ankle(robot: Robot, ref: RobotRef) -> ExperimentPreset:
             )
         )
     settings += [
+        Setting(
+            name=BENCHMARK_LIMIT_SETTING,
+            description="model M-bar, an MX-64-class servo's "
+            f"{MX64_LIKE.actuator.torque_limit_nm:g} N m limit on the ankle (the hardware "
+            "study's current-controlled servo); the benchmark's torque-limited comparison, "
+            "not run by reproduce",
+            mbar="model",
+            torque_limit_nm=MX64_LIKE.actuator.torque_limit_nm,
+            reproduce=False,
+        ),
         Setting(
             name="noise-1ms",
             description="noise held 1 ms (std 3.2 N m): the stance foot is lifted",

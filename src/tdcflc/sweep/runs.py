@@ -82,8 +82,12 @@ def controllers() -> tuple[str, ...]:
     return controller_names()
 
 
-def setting_names(preset: str, robot=DARWIN) -> tuple[str, ...]:
-    return tuple(s.name for s in ex.get_preset(preset, robot).settings)
+def setting_names(preset: str, robot=DARWIN, *, reproduce: bool = False) -> tuple[str, ...]:
+    """The settings of ``preset`` (``reproduce``: only those ``tdcflc reproduce`` runs, what a
+    spec's ``settings = "all"`` means)."""
+    return tuple(
+        s.name for s in ex.get_preset(preset, robot).settings if s.reproduce or not reproduce
+    )
 
 
 def setting_controllers(preset: str, setting: str, robot=DARWIN) -> tuple[str, ...]:

@@ -3,7 +3,7 @@
 ```toml
 name = "ankle-gains"
 presets = ["paper-ankle"]          # or preset = "paper-ankle"
-settings = ["mbar-model"]          # or "all" (default): every setting of each preset
+settings = ["mbar-model"]          # or "all" (default): every setting reproduce runs
 controllers = ["tdc", "tdc-ivf", "tdc-flc"]  # or "all": every registered controller
 seeds = { start = 0, count = 10 }  # or a list: [0, 1, 2]
 quick = false                      # the presets' --quick duration
@@ -119,7 +119,9 @@ class SweepSpec:
     ``disturbance_scaling``); default our DARWIN."""
 
     def settings_of(self, preset: str) -> tuple[str, ...]:
-        return R.setting_names(preset, self.robot) if self.settings is None else self.settings
+        if self.settings is None:
+            return R.setting_names(preset, self.robot, reproduce=True)
+        return self.settings
 
     @property
     def n_cells(self) -> int:
