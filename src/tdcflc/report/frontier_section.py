@@ -81,7 +81,8 @@ def frontier_section(results: Mapping[str, Any]) -> list[str]:
         f"were run on the {len(seeds)} held-out seeds; here each family's held-out frontier is "
         "interpolated at the same torque total variation (linear in TV, geometric in RMS, per "
         "seed) and the families are compared paired by seed: the geometric mean of the per-seed "
-        "RMS ratios with its 95 % t-interval, and in brackets the seeds on which the first "
+        "RMS ratios with its 95 % t-interval (over the held-out seeds only, the designs fixed: "
+        "`uncertainty_sources`), and in brackets the seeds on which the first "
         f"family is better. TDC on these seeds: RMS {_num(tdc_rms_mrad)} "
         f"mrad, TV {_num(tdc.get('mean_tv_nm'))} N m. `pareto_frontier.png` shows the frontiers.",
         "",

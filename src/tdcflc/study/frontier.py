@@ -219,6 +219,9 @@ class PairedRatio:
             "a_better_seeds": self.a_better_seeds,
             "b_better_seeds": self.b_better_seeds,
             "ratios": self.ratios.tolist(),
+            # a t-interval over the held-out seeds of fixed designs: the design's own doubt
+            # is the benchmark's (tdcflc.study.uncertainty, "tuning_repeats")
+            "uncertainty_sources": ["heldout_seeds"],
         }
 
 
