@@ -33,3 +33,18 @@ def test_readme_robot_table_is_the_generated_one():
     rows = json.loads((root / "benchmarks" / "robots_reproduce.json").read_text())
     assert {r["robot"] for r in rows} == {"darwin", "op3"}
     assert rr.readme_table(README) == rr.render(rows).strip()
+
+
+def test_readme_and_study_benchmark_sections_are_the_shipped_summarys():
+    """The README's benchmark section and docs/study.md's benchmark tables are
+    benchmarks/benchmark_docs.py's rendering of the shipped summary (never typed)."""
+    import importlib.util
+    import json
+
+    root = README.parent
+    spec = importlib.util.spec_from_file_location("bd", root / "benchmarks" / "benchmark_docs.py")
+    bd = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bd)
+    summary = json.loads(bd.SHIPPED.read_text(encoding="utf-8"))
+    for name, body in bd.rendered(summary).items():
+        assert bd.section(bd.TARGETS[name], name) == body.strip(), name

@@ -80,7 +80,7 @@ def test_the_report_and_the_readme_section_carry_the_numbers(summary):
     assert f"{gap['gap_ratio']:.3f} [{gap['ci'][0]:.3f}, {gap['ci'][1]:.3f}]" in md
     assert "0.990 / 0.950" in md  # the health given for the main setting's FLC
     sec = readme_section(summary)
-    assert "tdcflc benchmark-report x" in sec and "With the ankle limited" in sec
+    assert "tdcflc benchmark-report x" in sec and "torque limited" in sec
 
 
 def test_the_figure_has_one_panel_per_setting(summary):
@@ -106,3 +106,17 @@ def test_the_report_reads_the_studys_result_schema():
     from tdcflc.study.benchmark import SCHEMA
 
     assert RESULT_SCHEMA == SCHEMA
+
+
+def test_the_reproduce_report_points_to_the_shipped_benchmark_for_our_darwin_only():
+    from tdcflc.report.benchmark import benchmark_pointer, shipped_summary
+
+    shipped = shipped_summary()
+    assert shipped is not None and shipped["preset"] == "paper-ankle"
+    run = {"robot": {"name": "darwin"}, "experiments": {"paper-ankle": {}},
+           "frontier": {"seeds": list(range(20))}}  # fmt: skip
+    lines = benchmark_pointer(run)
+    assert lines[0] == "## The benchmark (shipped with the package)"
+    assert any(line.startswith("- TDC-FLC against TDC-IVF") for line in lines)
+    assert benchmark_pointer({**run, "robot": {"name": "op3"}}) == []
+    assert benchmark_pointer({**run, "experiments": {"whole-body": {}}}) == []

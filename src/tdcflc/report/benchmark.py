@@ -75,7 +75,7 @@ def _pairs(summary: Mapping, block: Mapping) -> list[tuple[str, str]]:
 def setting_title(block: Mapping) -> str:
     carried = block.get("carried_over_from")
     if carried:
-        return f"`{block['setting']}` (designs carried over from `{carried['setting']}`)"
+        return f"`{block['setting']}`, designs carried over from `{carried['setting']}`"
     return f"`{block['setting']}`"
 
 
@@ -86,12 +86,12 @@ def matched_tv_table(summary: Mapping, block: Mapping) -> list[str]:
     lines = [head + " | integrated gap (mean over the common TV range) |",
              "|---" * (len(lv) + 2) + "|"]  # fmt: skip
     for a, b in _pairs(summary, block):
-        cells = [f"{_ci(e, 'rms_ratio')} {_mark(verdict(e, 'rms_ratio'))}"
+        cells = [f"{_ci(e, 'rms_ratio')} {_mark(verdict(e, 'rms_ratio'))}".strip()
                  for e in _pair_entries(block, "matched_tv", a, b)]  # fmt: skip
         g = _gap(block, a, b)
         rng = g.get("tv_range_ratio")
         span = f" over {rng[0]:.2f}-{rng[1]:.2f}x" if rng else ""
-        cells.append(f"{_ci(g, 'gap_ratio')}{span} {_mark(verdict(g, 'gap_ratio'))}")
+        cells.append(f"{_ci(g, 'gap_ratio')}{span} {_mark(verdict(g, 'gap_ratio'))}".strip())
         lines.append(f"| {_name(a)} / {_name(b)} | " + " | ".join(cells) + " |")
     return lines
 
@@ -252,10 +252,13 @@ def readme_section(summary: Mapping) -> str:
     ]
     for block in summary["settings"]:
         if block is not main:
-            lines += ["", f"With the ankle limited ({setting_title(block)}):", ""]
+            title = setting_title(block)
+            lines += ["", f"The same designs, the ankle's torque limited ({title}):", ""]
         lines += matched_tv_table(summary, block)
     lines += ["", "What survives (generated from these intervals):", ""]
     lines += [f"- {v}" for v in verdicts(summary)]
+    lines += ["", f"The plant on the held-out runs of {setting_title(main)} (means over runs):", ""]
+    lines += health_table(main)
     lines += ["", f"From `tdcflc/data/benchmark/paper-ankle.json`, made by `{summary['command']}`."]
     return "\n".join(lines)
 
