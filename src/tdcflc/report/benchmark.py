@@ -6,6 +6,7 @@ is made of (:func:`readme_section`)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 SHORT = {
@@ -98,6 +99,34 @@ def matched_tv_table(summary: Mapping, block: Mapping) -> list[str]:
 
 def _mark(v: str) -> str:
     return {"better": "(a better)", "worse": "(a worse)", "not distinguishable": "(=)"}.get(v, "")
+
+
+def _width(ci) -> float | None:
+    return None if not ci else math.log(ci[1] / ci[0]) / 2.0
+
+
+_DOUBT = (
+    "What the tuning repeats add to the doubt (half-widths of the RMS-ratio intervals, "
+    "seed-only / seeds and repeats): the design's uncertainty at the repeats' budget."
+)
+
+
+def doubt_table(summary: Mapping, block: Mapping) -> list[str]:
+    """What the tuning repeats add to the doubt: each interval's half-width in log ratio (about
+    the relative half-width), seed-only against seeds and repeats."""
+    lv = _levels(block)
+    lines = ["| a / b | " + " | ".join(f"{r:g}x: seeds / + repeats" for r in lv)
+             + " | integrated gap |", "|---" * (len(lv) + 2) + "|"]  # fmt: skip
+
+    def cell(e):
+        a, b = _width(e.get("ci_seeds_only")), _width(e.get("ci"))
+        return "-" if a is None or b is None else f"±{100 * a:.1f} % / ±{100 * b:.1f} %"
+
+    for a, b in _pairs(summary, block):
+        cells = [cell(e) for e in _pair_entries(block, "matched_tv", a, b)]
+        cells.append(cell(_gap(block, a, b)))
+        lines.append(f"| {_name(a)} / {_name(b)} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def matched_rms_table(summary: Mapping, block: Mapping) -> list[str]:
@@ -230,6 +259,7 @@ def markdown(summary: Mapping) -> str:
         if block.get("carried_over_from"):
             lines += ["", block["carried_over_from"]["note"] + "."]
         lines += ["", "RMS at matched TV:", "", *matched_tv_table(summary, block)]
+        lines += ["", _DOUBT, "", *doubt_table(summary, block)]
         lines += ["", "TV at matched RMS (over b's TV; < 1: a needs less):", ""]
         lines += matched_rms_table(summary, block)
         lines += ["", "Each family against plain TDC (RMS ratio at matched TV):", ""]
