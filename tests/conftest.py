@@ -1,5 +1,6 @@
-"""Shared test set-up: headless rendering backend, deterministic seeds, and a guard that the
-suite writes nothing into the checkout."""
+"""Shared test set-up: headless rendering backend, deterministic seeds, the suite on every core
+(pytest-xdist, when it is installed), and a guard that the suite writes nothing into the
+checkout."""
 
 import os
 import shutil
@@ -24,6 +25,12 @@ BUILD_CACHES = (
 """Path parts that are build caches (Python's and numba's bytecode, the tools' caches, the
 package metadata pip writes): the only things a test run may add to the checkout."""
 
+MAX_DEFAULT_WORKERS = 4
+"""The most xdist workers a plain ``pytest`` starts (one per usable core up to this): each
+worker is a whole pytest process (about 1 GB at its peak) that compiles, on a cold numba
+cache, the kernels its own test files use. Measured on 2 cores only (docs/architecture.md,
+"The test suite"); ``-n N`` chooses another count."""
+
 try:  # hypothesis keeps its example database in the working directory unless told otherwise
     from hypothesis import settings
 
@@ -31,6 +38,46 @@ try:  # hypothesis keeps its example database in the working directory unless to
     settings.load_profile("tdcflc")
 except ImportError:  # pragma: no cover - hypothesis is in the test extra
     pass
+
+
+def _is_xdist_worker(config: pytest.Config) -> bool:
+    return hasattr(config, "workerinput")
+
+
+def _usable_cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def _parallel_by_default(config: pytest.Config) -> None:
+    """A plain ``pytest`` (no paths named, no ``-n``) runs on every usable core (at most
+    :data:`MAX_DEFAULT_WORKERS`), a test file per worker at a time (``--dist loadfile``: a
+    module's fixtures are built once). Named paths, ``-n N`` (``-n 0``: one process),
+    ``-p no:xdist``, ``--pdb`` and ``--collect-only`` keep pytest's own behaviour."""
+    if not config.pluginmanager.hasplugin("xdist"):
+        return
+    opt = config.option
+    if opt.numprocesses is not None or opt.dist != "no" or opt.tx:
+        return  # the user chose
+    if opt.collectonly or opt.usepdb:
+        return
+    if config.args_source != pytest.Config.ArgsSource.TESTPATHS:
+        return  # files or folders named: a selection, usually small
+    workers = min(_usable_cores(), MAX_DEFAULT_WORKERS)
+    if workers < 2:
+        return
+    # what xdist's own pytest_cmdline_main makes of "-n N --dist loadfile" (its pytest_configure,
+    # trylast, then starts the distributed session from these)
+    opt.numprocesses = workers
+    opt.dist = "loadfile"
+    opt.tx = ["popen"] * workers
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    if not _is_xdist_worker(config):
+        _parallel_by_default(config)
 
 
 def _checkout_state() -> set[str] | None:
@@ -52,18 +99,41 @@ def _checkout_state() -> set[str] | None:
     return {line for line in lines if not any(part in line for part in BUILD_CACHES)}
 
 
-@pytest.fixture(scope="session", autouse=True)
-def _the_suite_writes_nothing_into_the_checkout():
+_BEFORE = pytest.StashKey[set[str] | None]()
+_CHANGED = pytest.StashKey[list[str]]()
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    """The checkout's state before any test runs, taken once by the process that runs the
+    session: pytest itself, or xdist's controller (before it starts its workers)."""
+    if not _is_xdist_worker(session.config):
+        session.config.stash[_BEFORE] = _checkout_state()
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
     """Fails the run if any test added, changed or removed a file of the checkout (a test
-    writes into tmp_path, never beside the sources)."""
-    before = _checkout_state()
-    yield
-    after = _checkout_state()
+    writes into tmp_path, never beside the sources). Runs after the last test of every worker
+    (xdist's controller has stopped them by then)."""
+    config = session.config
+    if _is_xdist_worker(config) or _BEFORE not in config.stash:
+        return
+    before, after = config.stash[_BEFORE], _checkout_state()
     if before is None or after is None:
         return
-    added = sorted(after - before)
-    gone = sorted(before - after)
-    assert not added and not gone, (
-        "the test run changed the checkout (tests must write into tmp_path): "
-        + "; ".join([*(f"new or changed: {a}" for a in added), *(f"gone: {g}" for g in gone)])
-    )
+    changed = [
+        *(f"new or changed: {a}" for a in sorted(after - before)),
+        *(f"gone: {g}" for g in sorted(before - after)),
+    ]
+    if changed:
+        config.stash[_CHANGED] = changed
+        if session.exitstatus == pytest.ExitCode.OK:
+            session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config: pytest.Config) -> None:
+    changed = config.stash.get(_CHANGED, [])
+    if changed:
+        terminalreporter.section("the test run changed the checkout", sep="!", red=True)
+        terminalreporter.write_line("tests must write into tmp_path, never beside the sources:")
+        for line in changed:
+            terminalreporter.write_line(f"  {line}")
