@@ -115,8 +115,9 @@ def main(argv: list[str] | None = None) -> int:
     r = run_suite(args.ref, args.marker, args.pytest_args, args.keep)
     print(r["stdout_tail"][-3000:])
     print(
-        f"suite at {r['commit']} ({r['command']}): wall {r['wall_s']:.1f} s, CPU {r['cpu_s']:.1f} s "
-        f"(user + system of pytest and its children), {r['cores']} cores, load average "
+        f"suite at {r['commit']} ({r['command']}): wall {r['wall_s']:.1f} s, "
+        f"CPU {r['cpu_s']:.1f} s (user + system of pytest and its children), "
+        f"{r['cores']} cores, load average "
         f"{r['load_before'][0]:.2f} before, {r['load_after'][0]:.2f} after; "
         f"exit {r['returncode']}: {r['closing_line']}"
     )
