@@ -54,8 +54,11 @@ def _usable_cores() -> int:
 def _parallel_by_default(config: pytest.Config) -> None:
     """A plain ``pytest`` (no paths named, no ``-n``) runs on every usable core (at most
     :data:`MAX_DEFAULT_WORKERS`), a test file per worker at a time (``--dist loadfile``: a
-    module's fixtures are built once). Named paths, ``-n N`` (``-n 0``: one process),
-    ``-p no:xdist``, ``--pdb`` and ``--collect-only`` keep pytest's own behaviour."""
+    module's fixtures are built once), the files in collection order
+    (``--no-loadscope-reorder``: xdist's default sends the files with the most tests first,
+    which would leave the 105 s hardware-study file, two tests, to the end). Named paths,
+    ``-n N`` (``-n 0``: one process), ``-p no:xdist``, ``--pdb`` and ``--collect-only`` keep
+    pytest's own behaviour."""
     if not config.pluginmanager.hasplugin("xdist"):
         return
     opt = config.option
@@ -68,10 +71,11 @@ def _parallel_by_default(config: pytest.Config) -> None:
     workers = min(_usable_cores(), MAX_DEFAULT_WORKERS)
     if workers < 2:
         return
-    # what xdist's own pytest_cmdline_main makes of "-n N --dist loadfile" (its pytest_configure,
-    # trylast, then starts the distributed session from these)
+    # what xdist's own pytest_cmdline_main makes of "-n N --dist loadfile --no-loadscope-reorder"
+    # (its pytest_configure, trylast, then starts the distributed session from these)
     opt.numprocesses = workers
     opt.dist = "loadfile"
+    opt.loadscopereorder = False
     opt.tx = ["popen"] * workers
 
 
