@@ -56,7 +56,7 @@ def _pytest(root: Path, *args: str) -> subprocess.CompletedProcess:
         env=env,
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=600,  # a hang guard only: a loaded machine takes minutes
     )
 
 
