@@ -2,9 +2,11 @@
 (pytest-xdist, when it is installed), and a guard that the suite writes nothing into the
 checkout."""
 
+import atexit
 import os
 import shutil
 import subprocess
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -38,6 +40,15 @@ try:  # hypothesis keeps its example database in the working directory unless to
     settings.load_profile("tdcflc")
 except ImportError:  # pragma: no cover - hypothesis is in the test extra
     pass
+
+if "HYPOTHESIS_STORAGE_DIRECTORY" not in os.environ:
+    # and its other caches too (the constants it reads from the local modules, written in the
+    # first test that draws one: ``.hypothesis/constants`` in the working directory), so they
+    # go into a folder of this run, which xdist's workers inherit and the process that made
+    # it removes at exit
+    _HYPOTHESIS_DIR = tempfile.mkdtemp(prefix="tdcflc-hypothesis-")
+    os.environ["HYPOTHESIS_STORAGE_DIRECTORY"] = _HYPOTHESIS_DIR
+    atexit.register(shutil.rmtree, _HYPOTHESIS_DIR, ignore_errors=True)
 
 
 def _is_xdist_worker(config: pytest.Config) -> bool:
