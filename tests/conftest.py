@@ -29,8 +29,8 @@ package metadata pip writes): the only things a test run may add to the checkout
 
 MAX_DEFAULT_WORKERS = 4
 """The most xdist workers a plain ``pytest`` starts (one per usable core up to this): each
-worker is a whole pytest process (about 1 GB at its peak) that compiles, on a cold numba
-cache, the kernels its own test files use. Measured on 2 cores only (docs/architecture.md,
+worker is a whole pytest process (a serial run here peaked at 0.85 GB) that compiles, on a cold
+numba cache, the kernels its own test files use. Tried on 2 cores only (docs/architecture.md,
 "The test suite"); ``-n N`` chooses another count."""
 
 try:  # hypothesis keeps its example database in the working directory unless told otherwise
