@@ -76,6 +76,7 @@ def test_the_verdicts_follow_the_intervals(summary):
 def test_the_report_and_the_readme_section_carry_the_numbers(summary):
     md = markdown(summary)
     assert "## What survives" in md and "carried over from `mbar-model`" in md
+    assert "Plainly: over the whole TV range TDC-FLC is better than TDC-IVF." in md
     gap = summary["settings"][0]["comparison"]["integrated_gap"][0]
     assert f"{gap['gap_ratio']:.3f} [{gap['ci'][0]:.3f}, {gap['ci'][1]:.3f}]" in md
     assert "0.990 / 0.950" in md  # the health given for the main setting's FLC

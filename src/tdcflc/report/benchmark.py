@@ -226,6 +226,42 @@ def verdicts(summary: Mapping) -> list[str]:
     return out
 
 
+def plainly(summary: Mapping) -> str:
+    """One generated sentence for the main setting: against which families the first family of
+    the comparisons is better, not distinguishable or worse over the whole TV range (the
+    integrated gap), and at the tightest and the loosest TV level."""
+    block = summary["settings"][0]
+    pairs = _pairs(summary, block)
+    if not pairs:
+        return ""
+    a = pairs[0][0]
+
+    def groups(verdict_of) -> str:
+        by: dict[str, list[str]] = {}
+        for x, b in pairs:
+            if x == a:
+                by.setdefault(verdict_of(b), []).append(_name(b))
+        order = ("better", "not distinguishable", "worse", "undefined")
+        words = {"better": "better than", "not distinguishable": "not distinguishable from",
+                 "worse": "worse than", "undefined": "not comparable with"}  # fmt: skip
+        return "; ".join(f"{words[v]} {', '.join(by[v])}" for v in order if v in by)
+
+    lv = _levels(block)
+
+    def at(level):
+        def f(b):
+            e = next(e for e in _pair_entries(block, "matched_tv", a, b) if e["tv_ratio"] == level)
+            return verdict(e, "rms_ratio")
+
+        return f
+
+    whole = groups(lambda b: verdict(_gap(block, a, b), "gap_ratio"))
+    return (
+        f"Plainly: over the whole TV range {_name(a)} is {whole}. At {lv[0]:g}x TDC's TV it is "
+        f"{groups(at(lv[0]))}; at {lv[-1]:g}x it is {groups(at(lv[-1]))}."
+    )
+
+
 def markdown(summary: Mapping) -> str:
     """The benchmark report (Markdown) of a summary."""
     lines = [f"# The benchmark: {summary['preset']}", ""]
@@ -237,6 +273,8 @@ def markdown(summary: Mapping) -> str:
         "`(a better)`/`(a worse)`: the interval excludes 1; `(=)`: it holds 1.",
         "",
         "## What survives",
+        "",
+        plainly(summary),
         "",
     ]
     lines += [f"- {v}" for v in verdicts(summary)]
@@ -285,7 +323,7 @@ def readme_section(summary: Mapping) -> str:
             title = setting_title(block)
             lines += ["", f"The same designs, the ankle's torque limited ({title}):", ""]
         lines += matched_tv_table(summary, block)
-    lines += ["", "What survives (generated from these intervals):", ""]
+    lines += ["", "What survives (generated from these intervals):", "", plainly(summary), ""]
     lines += [f"- {v}" for v in verdicts(summary)]
     lines += ["", f"The plant on the held-out runs of {setting_title(main)} (means over runs):", ""]
     lines += health_table(main)
