@@ -1,9 +1,9 @@
 """``tdcflc fis ...``: describe, evaluate, plot, export, convert fuzzy systems, and export C.
 
 A system is named by ``paper`` (the paper's printed rule base), ``sign-consistent`` (PM mirrored
-from NM) or a file: ``.fis`` (MATLAB, Mamdani or Sugeno) or ``.fcl`` (IEC 61131-7). Every
-command checks its output paths before any work and refuses to replace a file without
-``--overwrite``. The logic lives in :mod:`tdcflc.fuzzy.systems` and the library modules.
+from NM) or a file: ``.fis`` (MATLAB, Mamdani or Sugeno), ``.fcl`` (IEC 61131-7) or ``.fml``
+(IEEE 1855). Every command checks its output paths before any work and refuses to replace a
+file without ``--overwrite``. The logic lives in :mod:`tdcflc.fuzzy.systems` and the library.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import argparse
 import re
 from pathlib import Path
 
-SPEC_HELP = "paper, sign-consistent, or a .fis / .fcl file"
+SPEC_HELP = "paper, sign-consistent, or a .fis / .fcl / .fml file"
 BLOCK_HELP = "the FCL function block to read (default: the first)"
 #: argparse reads "-1e-3" as an option; the eval command's values may be any float.
 _NEGATIVE_NUMBER = re.compile(r"^-(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?$|^-(?:inf|nan)$", re.I)
@@ -153,19 +153,19 @@ def register(subparsers) -> None:
     q.add_argument("--overwrite", **overwrite)
     q.set_defaults(func=_explain)
 
-    q = sub.add_parser("export", help="write the system as a .fis or .fcl file")
+    q = sub.add_parser("export", help="write the system as a .fis, .fcl or .fml file")
     q.add_argument("fis", help=SPEC_HELP)
     q.add_argument("--block", default=None, help=BLOCK_HELP)
-    q.add_argument("out", type=Path, help="the file to write (.fis or .fcl)")
+    q.add_argument("out", type=Path, help="the file to write (.fis, .fcl or .fml)")
     q.add_argument("--overwrite", **overwrite)
     q.set_defaults(func=_export)
 
     q = sub.add_parser(
-        "convert", help="convert between .fis and .fcl: tdcflc fis convert A.fis B.fcl"
+        "convert", help="convert between .fis, .fcl and .fml: tdcflc fis convert A.fis B.fml"
     )
     q.add_argument("src", help=SPEC_HELP)
     q.add_argument("--block", default=None, help=BLOCK_HELP)
-    q.add_argument("dst", type=Path, help="the file to write (.fis or .fcl)")
+    q.add_argument("dst", type=Path, help="the file to write (.fis, .fcl or .fml)")
     q.add_argument("--overwrite", **overwrite)
     q.set_defaults(func=_convert)
 

@@ -1,6 +1,7 @@
 """Naming, loading, saving and describing systems, by what the user types: a built-in name
 (``paper``, ``sign-consistent``) or a file whose suffix says its format (``.fis`` MATLAB,
-``.fcl`` IEC 61131-7). The ``tdcflc fis`` commands are thin wrappers around these."""
+``.fcl`` IEC 61131-7, ``.fml`` IEEE 1855). The ``tdcflc fis`` commands are thin wrappers around
+these."""
 
 from __future__ import annotations
 
@@ -11,21 +12,22 @@ from tdcflc.errors import ParameterError
 from tdcflc.fuzzy.fcl_io import fcl_text, read_fcl
 from tdcflc.fuzzy.fis_io import fis_text, read_fis
 from tdcflc.fuzzy.fis_parse import FisFile
+from tdcflc.fuzzy.fml_io import fml_text, read_fml
 from tdcflc.fuzzy.operators import EXACT_AGG, EXACT_IMP, Sampling
 from tdcflc.fuzzy.paper import paper_fis
 from tdcflc.fuzzy.textfile import write_text_atomic
 
 BUILTIN = ("paper", "sign-consistent")
-FORMATS = (".fis", ".fcl")
+FORMATS = (".fis", ".fcl", ".fml")
 
 
 def file_format(path: Path, what: str) -> str:
-    """The format (".fis" or ".fcl") named by the suffix of ``path``, else a ParameterError."""
+    """The format (".fis", ".fcl", ".fml") named by the suffix of ``path``, else ParameterError."""
     suffix = path.suffix.lower()
     if suffix not in FORMATS:
         raise ParameterError(
             f"{what} {path}: the suffix {path.suffix or '(none)'} names no format; valid: "
-            ".fis (MATLAB), .fcl (IEC 61131-7)"
+            ".fis (MATLAB), .fcl (IEC 61131-7), .fml (IEEE 1855)"
         )
     return suffix
 
@@ -43,6 +45,8 @@ def load_system(spec: str, *, sampling: Sampling = "exact", block: str | None = 
     path = Path(spec)
     if path.suffix.lower() == ".fcl":
         return read_fcl(path, sampling=sampling, block=block, with_notes=True)
+    if path.suffix.lower() == ".fml":
+        return read_fml(path, sampling=sampling, with_notes=True)
     if not path.exists() and path.suffix.lower() != ".fis":
         raise ParameterError(
             f"{spec!r} is neither a built-in system ({', '.join(BUILTIN)}) nor an existing file"
@@ -54,7 +58,8 @@ def save_system(fis, path: str | Path, *, overwrite: bool = False, flag: str = "
     """Write ``fis`` in the format its suffix names (atomically; an existing file needs
     ``overwrite``; ``flag`` names that switch in the message); returns the path."""
     path = Path(path)
-    text = fis_text(fis) if file_format(path, "output") == ".fis" else fcl_text(fis)
+    writer = {".fis": fis_text, ".fcl": fcl_text, ".fml": fml_text}[file_format(path, "output")]
+    text = writer(fis)
     return write_text_atomic(path, text, overwrite=overwrite, flag=flag)
 
 
