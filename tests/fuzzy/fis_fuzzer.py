@@ -5,7 +5,10 @@ zero-width sets, no rules) and the paper's FIS (truncation, line deletion / dupl
 byte flips, NaN / inf / huge / subnormal numbers, fractional rule indices, non-UTF-8 bytes, CRLF,
 BOMs, UTF-16); ``run_fcl(n, seed)`` does the same to the .fcl fixtures and the paper's FCL, with
 FCL's own syntax spliced in (the three comment styles, opened and never closed, parentheses, NOT
-groups, AND / OR, FUNCTION expressions, norm names, a second function block). Each reads every
+groups, AND / OR, FUNCTION expressions, norm names, a second function block); ``run_fml(n, seed)``
+the FML texts of the .fis fixtures with XML spliced in (DOCTYPE and ENTITY declarations, entity
+references, CDATA, unclosed and foreign elements, the standard's shapes, modifiers, norms and
+refused kinds, numbers FML forbids). Each reads every
 result, evaluates what was accepted and returns the counts. Anything but the package's
 FileFormatError / ParameterError, or a non-finite output, is a failure.
 
@@ -26,6 +29,7 @@ from tdcflc.errors import FileFormatError, ParameterError
 from tdcflc.fuzzy import fis_text, paper_fis
 from tdcflc.fuzzy.fcl_io import fcl_from_text, fcl_text
 from tdcflc.fuzzy.fis_parse import fis_from_text
+from tdcflc.fuzzy.fml_io import fml_from_text, fml_text
 from tdcflc.fuzzy.textfile import decode
 
 FIXTURES = Path(__file__).parent / "fixtures"
@@ -65,6 +69,50 @@ def fcl_corpus() -> list[bytes]:
         p.read_bytes() for p in sorted([*FIXTURES.glob("*.fcl"), *FIXTURES.glob("wild/*.fcl")])
     ]
     return [*files, fcl_text(paper_fis()).encode()]
+
+
+def fml_corpus() -> list[bytes]:
+    texts = [fml_text(fis_from_text(p.read_bytes().decode("utf-8", "replace")).fis)
+             for p in sorted([*FIXTURES.glob("*.fis"), *FIXTURES.glob("wild/*.fis")])
+             if b"\xe9" not in p.read_bytes()]  # fmt: skip
+    return [t.encode() for t in texts] + [fml_text(paper_fis()).encode()]
+
+
+#: XML and FML spliced into the FML texts by run_fml
+FML_PIECES = [
+    b"<!DOCTYPE x [<!ENTITY a 'b'>]>", b"<!ENTITY a 'b'>", b"&a;", b"&amp;", b"&#0;", b"&#x1F600;",
+    b"<![CDATA[ x ]]>", b"<!-- c -->", b"<?pi x?>", b"<", b">", b"/>", b'"', b"'", b"</rule>",
+    b"<other:x xmlns:other='urn:o'/>", b"<unknown/>", b'<piShape param1="0" param2="1"/>',
+    b'<rightGaussianShape param1="0" param2="0"/>', b'<singletonShape param1="1e308"/>',
+    b'<pointSetShape><point x="0" y="0"/><point x="1" y="1"/></pointSetShape>',
+    b'<customShape name="custom_gbellmf"><parameter value="1"/></customShape>',
+    b' modifier="very"', b' modifier="custom_power_0"', b' modifier="custom_not_plus"',
+    b' modifier="seldom"', b' complement="true"', b' connector="or"', b' weight="2"',
+    b' andMethod="NILMIN"', b' orMethod="custom_x"', b' accumulation="custom_sum"',
+    b' defuzzifier="LM"', b' order="1"', b"<tskValue>1</tskValue>", b"<else/>",
+    b"<tsukamotoRuleBase name='t'/>", b"<mamdaniRuleBase name='m'/>", b"<tskRuleBase name='t'/>",
+    b"INF", b"NaN", b"1_0", b" 1e999", b"0x10", b"\xe9", b"\x00",
+]  # fmt: skip
+
+
+def mutate_fml(data: bytes, rng: np.random.Generator) -> tuple[bytes, list[str]]:
+    """``mutate`` plus XML / FML pieces spliced into a random place."""
+    ops = []
+    for _ in range(int(rng.integers(1, 4))):
+        if rng.random() < 0.4:
+            data, more = mutate(data, rng)
+            ops += more
+            continue
+        piece = FML_PIECES[int(rng.integers(len(FML_PIECES)))]
+        i = int(rng.integers(len(data) + 1))
+        data = data[:i] + piece + data[i:]
+        ops.append(f"splice {piece[:20]!r}")
+    return data, ops
+
+
+def run_fml(n: int, seed: int = 2028) -> Counter:
+    """:func:`run` for the FML reader."""
+    return run(n, seed, fml=True)
 
 
 #: FCL syntax spliced into lines by run_fcl
@@ -180,14 +228,15 @@ def run_fcl(n: int, seed: int = 2027) -> Counter:
     return run(n, seed, fcl=True)
 
 
-def run(n: int, seed: int = 2026, *, fcl: bool = False) -> Counter:
+def run(n: int, seed: int = 2026, *, fcl: bool = False, fml: bool = False) -> Counter:
     """Counts of outcomes; raises AssertionError on the first failure."""
     rng = np.random.default_rng(seed)
-    base = fcl_corpus() if fcl else corpus()
-    parse = fcl_from_text if fcl else fis_from_text
+    base = fml_corpus() if fml else fcl_corpus() if fcl else corpus()
+    parse = fml_from_text if fml else fcl_from_text if fcl else fis_from_text
+    mutator = mutate_fml if fml else mutate_fcl if fcl else mutate
     counts: Counter = Counter()
     for k in range(n):
-        data, ops = (mutate_fcl if fcl else mutate)(base[k % len(base)], rng)
+        data, ops = mutator(base[k % len(base)], rng)
         try:
             text, enc = decode(data, source="<fuzz>")
             fis = parse(text, source="<fuzz>", **({} if fcl else {"encoding": enc})).fis
@@ -217,3 +266,4 @@ if __name__ == "__main__":
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 3000
     print(".fis", dict(run(n)))
     print(".fcl", dict(run_fcl(n)))
+    print(".fml", dict(run_fml(n)))

@@ -280,3 +280,13 @@ def test_fcl_mutation_fuzzer_only_package_errors_and_finite_outputs():
     assert counts["refused"] + counts["accepted"] == 3000
     assert counts["accepted"] == counts["evaluated"] + counts["evaluation refused"]
     assert counts["accepted"] > 100  # the new syntax reaches the engine, not only the refusals
+
+
+@pytest.mark.slow
+def test_fml_mutation_fuzzer_only_package_errors_and_finite_outputs():
+    from fis_fuzzer import run_fml
+
+    counts = run_fml(3000, seed=2028)
+    assert counts["refused"] + counts["accepted"] == 3000
+    assert counts["accepted"] == counts["evaluated"] + counts["evaluation refused"]
+    assert counts["accepted"] > 100  # mutated FML reaches the engine, not only the refusals
