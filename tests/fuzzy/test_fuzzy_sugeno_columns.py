@@ -242,3 +242,43 @@ def test_non_finite_input_writes_nothing() -> None:
     (s_old, _), (s_new, y_new) = both_paths(fis, x)
     assert s_old == s_new == 71
     assert np.isnan(y_new).all()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_gaussmf_and_prod_systems_take_the_log_pass_within_1e_12_relative(seed: int) -> None:
+    """Every MF a gaussmf, every rule and-prod: one exp per rule (kernel._sugeno_block's
+    ``logp``), against the point path's product of libm exps, point by point to 1e-12 of each
+    output (no absolute floor); with unused inputs, weights, inputs outside the ranges."""
+    rng = np.random.default_rng(100 + seed)
+    n_in = int(rng.integers(2, 30))
+    inputs = tuple(
+        InputVariable(
+            name=f"x{j}",
+            range=(-1.0, 1.0),
+            sets=[(f"s{k}", make_mf("gaussmf", (float(rng.uniform(0.05, 0.8)), c)))
+                  for k, c in enumerate(rng.uniform(-1, 1, 3))],
+        )
+        for j in range(n_in)
+    )  # fmt: skip
+    n_rules = int(rng.integers(1, 16))
+    funcs = [(f"f{r}", linear(*rng.uniform(-1, 1, n_in + 1))) for r in range(n_rules)]
+    used = rng.random((n_rules, n_in)) > 0.2  # some inputs unused (the and-constant)
+    used[:, 0] = True
+    rules = tuple(
+        Rule(
+            antecedent=tuple(int(v) for v in rng.integers(1, 4, n_in) * used[r]),
+            consequent=(r + 1,),
+            weight=float(rng.uniform(0.2, 1.0)),
+        )
+        for r in range(n_rules)
+    )
+    fis = SugenoFIS(
+        inputs=inputs,
+        outputs=(SugenoOutputVariable(name="y", range=(-40.0, 40.0), sets=funcs),),
+        rules=rules,
+        clip_inputs=seed % 2 == 0,
+    )
+    x = np.ascontiguousarray(rng.uniform(-1.5, 1.5, (2000, n_in)))
+    (s_old, y_old), (s_new, y_new) = both_paths(fis, x)
+    assert s_old == s_new == 0
+    np.testing.assert_allclose(y_new, y_old, rtol=1e-12, atol=0)

@@ -1296,6 +1296,92 @@ def _gauss_column(p0, p1, xc, j, deg, row, nb, acc):
                 deg[row, p] = math.exp(ta[p])
 
 
+@numba.njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _exp_row(st, k, nb, acc):
+    """st[k, :nb] = exp(st[k, :nb]) (arguments <= 0), with _gauss_column's exp: the rule
+    strengths of the log-domain pass (_sugeno_block with ``logp``)."""
+    c2, c3, c4, c5, c6, c7 = EXP_C[2], EXP_C[3], EXP_C[4], EXP_C[5], EXP_C[6], EXP_C[7]
+    c8, c9, c10, c11, c12, c13 = EXP_C[8], EXP_C[9], EXP_C[10], EXP_C[11], EXP_C[12], EXP_C[13]
+    ya = acc[0]
+    yi = ya.view(np.int64)
+    ta = acc[1]
+    low = 0
+    for p in range(nb):
+        t0 = st[k, p]
+        ta[p] = t0
+        low |= t0 < EXP_LOW
+        t = t0 if t0 > EXP_LOW else EXP_LOW
+        y = t * EXP_INV_LN2 + EXP_SHIFT
+        kk = y - EXP_SHIFT
+        r = (t - kk * EXP_LN2_HI) - kk * EXP_LN2_LO
+        q = c13 * r + c12
+        q = q * r + c11
+        q = q * r + c10
+        q = q * r + c9
+        q = q * r + c8
+        q = q * r + c7
+        q = q * r + c6
+        q = q * r + c5
+        q = q * r + c4
+        q = q * r + c3
+        q = q * r + c2
+        q = q * r + 1.0
+        st[k, p] = q * r + 1.0
+        ya[p] = y
+    for p in range(nb):
+        yi[p] = (yi[p] << 52) + EXP_BIAS
+    for p in range(nb):
+        st[k, p] *= ya[p]
+    if low:
+        for p in range(nb):
+            if ta[p] < EXP_LOW:
+                st[k, p] = math.exp(ta[p])
+
+
+#: The log-domain pass (_sugeno_block's ``logp``) splits each exponent t = -(x - c)^2 / (2
+#: sigma^2), clamped at LOG_FLOOR (exp is 0 there already), into hi = t rounded to a multiple of
+#: 2^-30 (by adding and subtracting LOG_SPLIT = 1.5 * 2^22) and lo = t - hi (both exact): sums
+#: of up to LOG_MAX_INPUTS his are exact, the los sum to less than 1e-5 with errors near 1e-21.
+LOG_FLOOR = -1000.0
+LOG_SPLIT = 6291456.0
+LOG_MAX_INPUTS = 4000
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _log_strengths(st, k, deg, ia, rb, n_in, nb, lo):
+    """st[k, :nb] = the exact sum of the his of the rule's clauses' exponents and lo[:nb] the sum
+    of their los (deg row r + 1 holds a gaussmf's hi, row r its lo; the and-constant's rows
+    hold 0), in clause order: the and-prod strength is exp(st) (1 + lo + lo^2 / 2)."""
+    _sum_rows(st[k], deg, ia, rb, n_in, nb, 1)
+    _sum_rows(lo, deg, ia, rb, n_in, nb, 0)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _sum_rows(acc, deg, ia, rb, n_in, nb, shift):
+    """acc[:nb] = the sum over the rule's clauses of deg[row + shift, :nb], eight rows a pass
+    (one array written and eight read a loop: few enough for the compiler's overlap checks, so
+    the loop vectorises)."""
+    r = ia[rb] + shift
+    for p in range(nb):
+        acc[p] = deg[r, p]
+    j = 1
+    while j + 7 < n_in:
+        r1, r2, r3, r4 = ia[rb + j], ia[rb + j + 1], ia[rb + j + 2], ia[rb + j + 3]
+        r5, r6, r7, r8 = ia[rb + j + 4], ia[rb + j + 5], ia[rb + j + 6], ia[rb + j + 7]
+        r1, r2, r3, r4 = r1 + shift, r2 + shift, r3 + shift, r4 + shift
+        r5, r6, r7, r8 = r5 + shift, r6 + shift, r7 + shift, r8 + shift
+        for p in range(nb):
+            acc[p] += ((deg[r1, p] + deg[r2, p]) + (deg[r3, p] + deg[r4, p])) + (
+                (deg[r5, p] + deg[r6, p]) + (deg[r7, p] + deg[r8, p])
+            )
+        j += 8
+    while j < n_in:
+        r = ia[rb + j] + shift
+        for p in range(nb):
+            acc[p] += deg[r, p]
+        j += 1
+
+
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def _mf_column(kind, p0, p1, p2, p3, xc, j, deg, row, nb, acc):
     """deg[row, :nb] = degree of MF (kind, p) at xc[j, :nb]: the formulas of _mf and _mf_any,
@@ -1348,12 +1434,18 @@ def _rule_at(ia, k, n_piv):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _sugeno_block(x, i0, nb, out, fd, ia, xc, deg, st, acc):
+def _sugeno_block(x, i0, nb, out, fd, ia, xc, deg, st, acc, logp):
     """Rows i0 .. i0 + nb - 1 of a Sugeno FIS, column by column (see evaluate_sugeno), with the
     block's clipped inputs xc (n_in, B), degree slots deg (2 n_mf + 2, B: "is" and "is not" of
     every MF, then the constants 1 and 0), rule strengths st (n_rules, B, in firing order) and
     acc (4, B: a rule's output z, the largest strength, the two sums). Returns 0, or -2 - i for
-    the first row i whose output is not finite (the rows before it are written)."""
+    the first row i whose output is not finite (the rows before it are written).
+
+    ``logp`` (every MF a gaussmf, every rule and-prod, no hedge, no negation): a gaussmf's two
+    slots hold its exponent t split into hi and lo (LOG_SPLIT), and a rule's strength is
+    exp(sum of hi) (1 + L + L^2 / 2), L the sum of lo: one exp per rule and point instead of
+    one per MF and point, equal to the product of the clauses' exp(t) to a few units in the
+    last place (tests/fuzzy/test_fuzzy_sugeno_columns.py: outputs within 1e-12 relative)."""
     n_in = ia[H_N_IN]
     n_out = ia[H_N_OUT]
     n_mf = ia[H_N_MF]
@@ -1372,6 +1464,19 @@ def _sugeno_block(x, i0, nb, out, fd, ia, xc, deg, st, acc):
             if clip:
                 v = lo if v < lo else (hi if v > hi else v)
             xc[j, p] = v
+        if logp:  # the exponent only (_mf's z and t, no exp), split into hi and lo
+            for m in range(ia[mf_start + j], ia[mf_start + j + 1]):
+                q = mf_par + 4 * m
+                s0 = fd[q]
+                c0 = fd[q + 1]
+                for p in range(nb):
+                    z = (xc[j, p] - c0) / s0
+                    t = -0.5 * z * z
+                    t = t if t > LOG_FLOOR else LOG_FLOOR
+                    h = (t + LOG_SPLIT) - LOG_SPLIT
+                    deg[2 * m + 1, p] = h
+                    deg[2 * m, p] = t - h
+            continue
         for m in range(ia[mf_start + j], ia[mf_start + j + 1]):
             q = mf_par + 4 * m
             _mf_column(
@@ -1394,6 +1499,15 @@ def _sugeno_block(x, i0, nb, out, fd, ia, xc, deg, st, acc):
         r = _rule_at(ia, k, n_piv)
         op = ia[conn + r]
         rb = ant + r * n_in
+        if logp:
+            lo = acc[2]
+            _log_strengths(st, k, deg, ia, rb, n_in, nb, lo)
+            _exp_row(st, k, nb, acc)
+            w = fd[wgt + r]
+            for p in range(nb):
+                e = lo[p]
+                st[k, p] = st[k, p] * (1.0 + e * (1.0 + 0.5 * e)) * w
+            continue
         row = ia[rb]
         for p in range(nb):
             st[k, p] = deg[row, p]
@@ -1604,8 +1718,16 @@ def evaluate_sugeno(x, out, fd, ia):
     for p in range(B):  # the constant slots of unused inputs (and: 1, or: 0)
         deg[n_slots - 2, p] = 1.0
         deg[n_slots - 1, p] = 0.0
+    logp = ia[H_HAS_NOT] == 0 and ia[H_HEDGED] == 0 and n_in <= LOG_MAX_INPUTS
+    for m in range(ia[H_N_MF]):
+        logp &= ia[ia[H_MF_KIND] + m] == 2
+    for r in range(n_rules):
+        logp &= ia[ia[H_CONN] + r] == AND_PROD
+    if logp:  # the and-constant's lo row (its hi row is the 0 of the or-constant)
+        for p in range(B):
+            deg[n_slots - 2, p] = 0.0
     for i0 in range(0, n, B):
-        status = _sugeno_block(x, i0, min(B, n - i0), out, fd, ia, xc, deg, st, acc)
+        status = _sugeno_block(x, i0, min(B, n - i0), out, fd, ia, xc, deg, st, acc, logp)
         if status:
             return status
     return 0
