@@ -94,3 +94,37 @@ def test_bad_timing_is_refused(robot_model):
         StepTiming(swing_s=0.0)
     with pytest.raises(ParameterError, match="period_s"):
         StepPlanner(robot, model, duration_s=1.0, period_s=0.0025, control_dt_s=0.001)
+
+
+def test_the_rise_profile_and_the_zmp_inset(robot_model):
+    """``rise_s``: the swing sole reaches its height (min jerk) in rise_s and holds it;
+    ``zmp_inset_m``: the single-support ZMP target moves by exactly that towards the swing
+    sole's centre (measured on the ZMP reference during the swing)."""
+    robot, model = robot_model
+    base = StepPlanner(robot, model, duration_s=4.0,
+                       timing=StepTiming(rise_s=None, zmp_inset_m=0.0))  # fmt: skip
+    tm = StepTiming(rise_s=0.1, zmp_inset_m=0.015)
+    pl = StepPlanner(robot, model, duration_s=4.0, timing=tm)
+    for p in (base, pl):
+        p.advance()
+        p.add_intent(_intent(StepClass.FORWARD, length=0.03))
+    st = pl.steps[0]
+    lift = st.start_s + tm.shift_s
+    z0 = pl.foot_z_m["right"]
+    t = lift + np.array([0.0, 0.05, 0.1, 0.25, 0.4, tm.swing_s])
+    z = pl._foot_path("right", t)[0][:, 2] - z0
+    h = tm.swing_height_m
+    assert z == pytest.approx([0.0, 0.5 * h, h, h, h, 0.0], abs=1e-12)  # min_jerk(1/2) = 1/2
+    # the bump reaches the same half height later: 64 s^3 (1 - s)^3 = 1/2 at s = 0.3085
+    zb = base._foot_path("right", np.array([lift + 0.05]))[0][0, 2] - z0
+    assert zb < 0.1 * h
+    k = round((lift + 0.2) / pl.period_s)  # inside the swing: the ZMP held at the target
+    stance = pl._sole_centre("left", st.stance_pose)
+    swing = pl._sole_centre("right", st.start_pose)
+    u = (swing - stance) / np.linalg.norm(swing - stance)
+    assert base._zmp[k] == pytest.approx(stance, abs=1e-12)
+    assert pl._zmp[k] == pytest.approx(stance + 0.015 * u, abs=1e-12)
+    with pytest.raises(ParameterError, match="rise_s"):
+        StepTiming(rise_s=0.3, swing_s=0.5)
+    with pytest.raises(ParameterError, match="zmp_inset_m"):
+        StepTiming(zmp_inset_m=-0.01)

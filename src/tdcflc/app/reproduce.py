@@ -8,7 +8,9 @@ Stages:
    (``reproduce-quick.toml``) on ``jobs`` processes, its store in ``RUN/sweep/``, its rows
    summarized as results.json's entries (:func:`tdcflc.sweep.summary.summarize_rows`); the runs
    the figures show (:func:`tdcflc.app.figures.logged_runs`) are simulated first, here, with
-   their logs, and their rows stored, so the sweep skips them;
+   their logs, and their rows stored, so the sweep skips them; then the led scenarios (a
+   preset whose ``features.led`` is set: ``partner-tango``), run through the tango by
+   :mod:`tdcflc.app.led_study`, with their figure;
 3. the figures from those runs (no simulation again): Fig. 6-9, the paper's M-bar = 1, ZMP
    against CoP, the double-support leg torques, per-joint errors, the PSO convergence, the
    Fig. 10 filmstrip and the walk video;
@@ -56,6 +58,7 @@ from tdcflc.files import PARTIAL_SUFFIX, RunDir
 from tdcflc.report.html import write_html_report
 from tdcflc.report.markdown import write_report
 from tdcflc.study import experiments as ex
+from tdcflc.study.preset_names import STUDY_PRESET_NAMES
 from tdcflc.sweep.spec import SweepSpec, parse_spec
 from tdcflc.sweep.summary import error_rows, summarize_rows
 
@@ -82,7 +85,7 @@ class ReproduceOptions:
     its ``sweep/`` store holds are not run again; everything else is made again."""
     progress: bool = True
     render: bool = True
-    experiments: tuple[str, ...] = ex.PRESET_NAMES
+    experiments: tuple[str, ...] = STUDY_PRESET_NAMES
     command: str = "tdcflc reproduce"
     robot: ex.RobotRef = field(default_factory=ex.RobotRef)
     """The robot every run is of, and the disturbance scaling (``--robot``,
@@ -207,6 +210,8 @@ def _monte_carlo(opts: ReproduceOptions, log: _Log, run: RunDir) -> dict[str, _E
     figures show are simulated first, here, with their logs (:func:`_logged_runs`)."""
     prepared: dict[str, ex.Prepared] = {}
     for name in opts.experiments:
+        if ex.get_preset(name, opts.robot).features.led is not None:
+            continue  # a led scenario: _led_experiments
         p = _stage(
             log, f"{name}: set-up", lambda name=name: ex.prepare(name, opts.quick, opts.robot)
         )
@@ -266,6 +271,35 @@ def _monte_carlo(opts: ReproduceOptions, log: _Log, run: RunDir) -> dict[str, _E
         if line:
             log(line)
         out[name] = _Experiment(p, list(spec.seeds), summary, logged.get(name, {}))
+    return out
+
+
+def _led_experiments(opts: ReproduceOptions, log: _Log, run: RunDir, figures: dict) -> dict:
+    """The led scenarios among the experiments (``features.led``): their runs through the
+    tango (:func:`tdcflc.app.led_study.run_led`), their JSON and their figure."""
+    out = {}
+    for name in opts.experiments:
+        preset = ex.get_preset(name, opts.robot)
+        if preset.features.led is None:
+            continue
+
+        def led(name=name, preset=preset):
+            from tdcflc.app.led_study import run_led
+            from tdcflc.report.style import figure_writer
+            from tdcflc.tango.figure import tango_figure
+
+            t0 = time.perf_counter()
+            exp, figure_run = run_led(preset, quick=opts.quick, jobs=opts.jobs)
+            n = sum(c["n_runs"] for c in exp["settings"]["led"]["controllers"].values())
+            log(f"{name}: {n} led runs in {time.perf_counter() - t0:.1f} s")
+            key = name.replace("-", "_")
+            run.write_with(f"{key}.png", figure_writer(tango_figure(figure_run)))
+            figures[key] = f"{key}.png"
+            return exp
+
+        exp = _stage(log, f"{name}: led runs", led)
+        if exp is not None:
+            out[name] = exp
     return out
 
 
@@ -384,6 +418,7 @@ def reproduce(opts: ReproduceOptions) -> Path:
         _stage(log, "fig2/fig3", lambda: figs.fis_figures(run, figures))
         done = _monte_carlo(opts, log, run)
         experiments = {n: experiment_json(e.prepared, e.summary, e.seeds) for n, e in done.items()}
+        experiments.update(_led_experiments(opts, log, run, figures))
         heldout = None
         compared = [p for p in opts.experiments if ex.get_preset(p, opts.robot).features.frontier]
         if compared:  # results.json holds one frontier: the first preset that declares it
@@ -393,7 +428,7 @@ def reproduce(opts: ReproduceOptions) -> Path:
                 lambda: _heldout_frontier(run, opts, figures, log, compared[0]),
             )
         _figures(run, done, opts, figures, log)
-        for name in ex.PRESET_NAMES:
+        for name in STUDY_PRESET_NAMES:
             if name not in experiments and name in opts.experiments:
                 log(f"{name}: no results (see the messages above)")
         results = results_dict(

@@ -32,6 +32,7 @@ from tdcflc.report._mdformat import (
 )
 from tdcflc.report.frontier_section import frontier_section
 from tdcflc.report.health import plant_health_section
+from tdcflc.report.led_section import led_section
 from tdcflc.report.schema import SCHEMA, problems
 from tdcflc.report.tables import overview, setting_section
 from tdcflc.report.verdicts import paper_comparison_section
@@ -158,6 +159,7 @@ def _experiments(results: Mapping[str, Any], key_joints: Mapping[str, Sequence[s
             out += overview(exp_name, settings, keys)
         for set_name, st in settings.items():
             out += setting_section(exp_name, set_name, _mapping(st, f"{exp_name}.{set_name}"), keys)
+        out += led_section(exp_name, exp)
     return out
 
 

@@ -99,9 +99,9 @@ def declaration(robot=None) -> dict:
     """The whole declaration as JSON (results.json ``study``; docs/results-format.md), its
     presets made for ``robot`` (None: our DARWIN)."""
     from tdcflc.study.families import family_names
-    from tdcflc.study.presets import PRESET_NAMES, get_preset
+    from tdcflc.study.presets import STUDY_PRESET_NAMES, get_preset
 
-    presets = {name: get_preset(name, robot) for name in PRESET_NAMES}
+    presets = {name: get_preset(name, robot) for name in STUDY_PRESET_NAMES}
     return {
         "controllers": list(controller_names()),
         "display_names": {c: controller_entry(c).display_name for c in controller_names()},

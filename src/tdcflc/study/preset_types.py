@@ -9,7 +9,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from tdcflc.control import controller_names
-from tdcflc.errors import check_choice, check_positive
+from tdcflc.errors import ParameterError, check_choice, check_positive
 from tdcflc.sim.disturbances import COULOMB_MODELS, JointDisturbance
 from tdcflc.sim.servo import ServoGains
 from tdcflc.study.robots import RobotRef
@@ -79,8 +79,60 @@ class Setting:
         }
 
 
-FIGURE_SETS: tuple[str, ...] = ("ankle", "walk")
+FIGURE_SETS: tuple[str, ...] = ("ankle", "walk", "led")
 """The figure sets a preset may declare (:class:`PresetFeatures` ``figures``)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class LedScenario:
+    """A led scenario's runs (a dance led at the hands, :mod:`tdcflc.tango`, run by the app:
+    the study does not import the tango): its controllers, the leader's held-out seeds and
+    each run's simulated time, for ``tdcflc reproduce`` and its ``--quick``.
+
+    Attributes:
+        controllers: The joint controllers compared while led (every joint runs one).
+        seeds: Leader seeds (held out: never used in the follower's design, docs/tango.md).
+        duration_s: Simulated time of each run [s].
+        quick_seeds: ``--quick``'s seeds.
+        quick_duration_s: ``--quick``'s simulated time [s].
+        figure_controller: Whose first-seed run the figures show.
+    """
+
+    controllers: tuple[str, ...] = ("tdc", "tdc-flc")
+    seeds: tuple[int, ...] = (1000, 1001)
+    duration_s: float = 5.0
+    quick_seeds: tuple[int, ...] = (1000,)
+    quick_duration_s: float = 5.0
+    figure_controller: str = "tdc-flc"
+
+    def __post_init__(self) -> None:
+        valid = controller_names()
+        for c in self.controllers:
+            check_choice("led scenario controller", c, valid)
+        check_choice("figure_controller", self.figure_controller, self.controllers)
+        check_positive("duration_s", self.duration_s)
+        check_positive("quick_duration_s", self.quick_duration_s)
+        if not self.seeds or not self.quick_seeds:
+            raise ParameterError(
+                f"a led scenario needs seeds and quick_seeds, got {self.seeds!r} and "
+                f"{self.quick_seeds!r}"
+            )
+
+    def runs(self, quick: bool) -> tuple[tuple[int, ...], float]:
+        """(seeds, duration [s]) of a ``quick`` or a full run."""
+        if quick:
+            return self.quick_seeds, self.quick_duration_s
+        return self.seeds, self.duration_s
+
+    def to_json(self) -> dict:
+        return {
+            "controllers": list(self.controllers),
+            "seeds": list(self.seeds),
+            "duration_s": self.duration_s,
+            "quick_seeds": list(self.quick_seeds),
+            "quick_duration_s": self.quick_duration_s,
+            "figure_controller": self.figure_controller,
+        }
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -100,6 +152,8 @@ class PresetFeatures:
         frontier: The corrections are compared at matched chattering on this preset (the
             held-out frontier, from its design file).
         hardware_boundary_controllers: Whose stability boundary the hardware study simulates.
+        led: A led scenario (a dance led at the hands, run by :mod:`tdcflc.tango`, not the
+            sweep); None: a trajectory's Monte Carlo.
     """
 
     cop: bool = False
@@ -108,6 +162,7 @@ class PresetFeatures:
     figures: str | None = None
     frontier: bool = False
     hardware_boundary_controllers: tuple[str, ...] = ()
+    led: LedScenario | None = None
 
     def __post_init__(self) -> None:
         if self.figures is not None:
@@ -121,6 +176,7 @@ class PresetFeatures:
             "figures": self.figures,
             "frontier": self.frontier,
             "hardware_boundary_controllers": list(self.hardware_boundary_controllers),
+            **({} if self.led is None else {"led": self.led.to_json()}),
         }
 
 
@@ -222,3 +278,35 @@ class ExperimentPreset:
         """Every test joint's disturbance under ``setting``."""
         st = self.setting(setting)
         return {j: st.disturbance(d) for j, d in self.disturbances.items()}
+
+
+@dataclass(frozen=True, kw_only=True)
+class LedPreset:
+    """A led scenario's preset (:class:`LedScenario` in its features): what results.json and
+    the report say of it; the app runs it through :mod:`tdcflc.tango`."""
+
+    name: str
+    description: str
+    test_joints: tuple[str, ...]
+    """Every joint runs the controller under test."""
+    settings: tuple[Setting, ...]
+    features: PresetFeatures
+    robot: RobotRef = field(default_factory=RobotRef)
+
+    def __post_init__(self) -> None:
+        if self.features.led is None:
+            raise ParameterError(f"led preset {self.name!r} needs features.led (a LedScenario)")
+
+    def setting(self, name: str) -> Setting:
+        names = tuple(s.name for s in self.settings)
+        check_choice(f"setting of preset {self.name!r}", name, names)
+        return self.settings[names.index(name)]
+
+    def to_json(self) -> dict:
+        return {
+            "name": self.name,
+            "description": self.description,
+            "test_joints": list(self.test_joints),
+            "settings": [s.to_json() for s in self.settings],
+            "led": self.features.led.to_json(),
+        }

@@ -25,12 +25,14 @@ from tdcflc.control import BUILTIN_NAMES
 from tdcflc.errors import check_choice
 from tdcflc.sim.disturbances import PAPER_DISTURBANCE, JointDisturbance
 from tdcflc.study.declaration import PAPER_JOINT_ROLE, PLANT_VARIANT_CONTROLLERS, mbar_controllers
-from tdcflc.study.preset_names import PRESET_NAMES
+from tdcflc.study.preset_names import LED_PRESET_NAMES, PRESET_NAMES, STUDY_PRESET_NAMES
 from tdcflc.study.preset_types import (  # noqa: F401 (re-exported: the presets' API)
     FIGURE_SETS,
     MODEL_LIMITS,
     PAPER_MBAR,
     ExperimentPreset,
+    LedPreset,
+    LedScenario,
     PresetFeatures,
     Setting,
 )
@@ -239,19 +241,58 @@ def whole_body(robot: Robot, ref: RobotRef) -> ExperimentPreset:
     )
 
 
-_BUILDERS = {"paper-ankle": paper_ankle, "whole-body": whole_body}
-assert tuple(_BUILDERS) == PRESET_NAMES, "study/preset_names.py lists every preset, in order"
+def partner_tango(robot: Robot, ref: RobotRef) -> LedPreset:
+    """A dance led at the hands (issue 28, docs/tango.md): the leader's held-out seeds, every
+    joint under TDC or TDC-FLC, the follower's lag, intent accuracy, the interaction force,
+    falls, the plant's health and the joints' errors. A led scenario (``features.led``): the
+    app runs it through :mod:`tdcflc.tango`, not the sweep."""
+    limit = _uniform_limit(robot, robot.joint_names)
+    led = LedScenario()
+    return LedPreset(
+        name="partner-tango",
+        description="the follower led at the hands by a seeded leader (forward, back, side, "
+        "pause, ocho), its steps planned online (ZMP preview), every joint under the "
+        "controller; no joint disturbance (the lead is the disturbance)",
+        test_joints=robot.joint_names,
+        settings=(
+            Setting(
+                name="led",
+                description="M-bar from the model at the standing pose (margin 0.5), the "
+                "robot's torque limits, a 0.5 Hz leak on s",
+                mbar="model",
+                torque_limit_nm=limit if limit is not None else MODEL_LIMITS,
+                controllers=led.controllers,
+            ),
+        ),
+        features=PresetFeatures(
+            key_joints=tuple(
+                robot.leg_joint(side, role)
+                for role in KEY_JOINT_ROLES
+                for side in ("left", "right")
+            ),
+            figure_runs=(("led", led.figure_controller),),
+            figures="led",
+            led=led,
+        ),
+        robot=ref,
+    )
 
 
-def get_preset(name: str, robot=None) -> ExperimentPreset:
+_BUILDERS = {"paper-ankle": paper_ankle, "whole-body": whole_body, "partner-tango": partner_tango}
+assert tuple(_BUILDERS) == STUDY_PRESET_NAMES, "study/preset_names.py lists every preset"
+assert LED_PRESET_NAMES == STUDY_PRESET_NAMES[len(PRESET_NAMES) :]
+
+
+def get_preset(name: str, robot=None) -> ExperimentPreset | LedPreset:
     """Preset ``name`` made for ``robot`` (a :class:`~tdcflc.study.robots.RobotRef`, a shipped
-    robot's name, a .toml path, a Robot; None: our DARWIN)."""
-    check_choice("preset", name, PRESET_NAMES)
+    robot's name, a .toml path, a Robot; None: our DARWIN); a led scenario's is a
+    :class:`LedPreset` (its ``features.led`` says so)."""
+    check_choice("preset", name, STUDY_PRESET_NAMES)
     return _preset(name, as_robot_ref(robot))
 
 
 @lru_cache(maxsize=32)
-def _preset(name: str, ref: RobotRef) -> ExperimentPreset:
+def _preset(name: str, ref: RobotRef) -> ExperimentPreset | LedPreset:
     return _BUILDERS[name](ref.load(), ref)
 
 
@@ -260,7 +301,7 @@ class _DarwinPresets(Mapping):
     module does not compile a model)."""
 
     def __getitem__(self, name: str) -> ExperimentPreset:
-        if name not in _BUILDERS:
+        if name not in PRESET_NAMES:
             raise KeyError(name)
         return get_preset(name)
 

@@ -5,11 +5,17 @@ Admittance (per horizontal axis and for the yaw couple): a virtual mass-damper
 over the hands' half distance as a force), whose velocity ``d_v v`` is the lead as the layer
 reads it (``m_v / d_v`` its time constant, 30 ms by default). The intent is read from it:
 
-* **onset**: the read lead's magnitude stays above ``onset_n`` for ``debounce_s``. The class
-  is decided then, from the lead's direction over the debounce window: an ocho when the couple
-  exceeds the net force, else forward / back along +-x, side along +-y, whichever axis is
-  larger (the side by its sign). An :class:`Intent` with ``final=False`` and the middle length
-  is emitted at once, so that the planner can start the weight shift;
+* **onset** (``onset="cusum"``, the default): a one-sided CUSUM (Page 1954) on the sensed
+  lead's magnitude ``m`` itself, before the admittance: ``g <- max(0, g + (m - drift) dt)``,
+  the onset when ``g`` exceeds ``cusum_threshold_n_s`` (the net force and the couple each
+  with its own drift, the larger excess counts). It reads the rising force without the
+  admittance's 30 ms lag, and the drift (several times the filtered noise) keeps it quiet
+  between leads. (``onset="admittance"``: the read lead's magnitude above ``onset_n`` for
+  ``debounce_s``, the first version's detector, 90 ms after a lead's onset.) The class is
+  decided then, from the lead's direction summed over the detection window: an ocho when the
+  couple exceeds the net force, else forward / back along +-x, side along +-y, whichever axis
+  is larger (the side by its sign). An :class:`Intent` with ``final=False`` and the middle
+  length is emitted at once, so that the planner can start the weight shift;
 * **length**: when the magnitude has fallen below ``peak_fraction`` of its peak (the pulse has
   passed its middle), the length is ``length_offset_m + length_gain_m_per_n x peak`` (the
   admittance's static gain; an ocho's couple has its own offset and gain), both lines fitted
@@ -24,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Literal
 
 import numpy as np
 
@@ -66,12 +73,26 @@ class FollowerParams:
     ocho_gain_m_per_n: float = 0.01766
     default_length_m: float = 0.03
     hand_half_distance_m: float = 0.039
+    onset: Literal["cusum", "admittance"] = "cusum"
+    """The onset detector (module doc)."""
+    cusum_drift_n: float = 0.03
+    """The CUSUM's drift [N]: about 4 times the filtered sensor noise of the net force
+    (0.02 N per hand, axis and sample, low-passed at 15 Hz: 0.006 N x sqrt(2))."""
+    cusum_couple_drift_n: float = 0.08
+    """The CUSUM's drift on the couple (as a force) [N]: between leads the robot's own steps
+    read up to 0.05 N there (DARWIN, design seed 0, docs/tango.md; the sensing compensates the
+    hands' inertia in the force only), under 0.01 N on the net force."""
+    cusum_threshold_n_s: float = 0.0003
+    """The CUSUM's alarm level [N s] (0.3 N ms)."""
 
     def __post_init__(self) -> None:
         for name in ("virtual_mass_kg", "virtual_damping_n_s_m", "onset_n", "debounce_s",
                      "release_n", "length_gain_m_per_n", "default_length_m",
-                     "hand_half_distance_m"):  # fmt: skip
+                     "hand_half_distance_m", "cusum_drift_n",
+                     "cusum_couple_drift_n", "cusum_threshold_n_s"):  # fmt: skip
             check_positive(name, getattr(self, name))
+        if self.onset not in ("cusum", "admittance"):
+            raise ParameterError(f"onset must be 'cusum' or 'admittance', got {self.onset!r}")
         if not 0 < self.peak_fraction < 1:
             raise ParameterError(f"peak_fraction must be in (0, 1), got {self.peak_fraction!r}")
         if self.release_n >= self.onset_n:
@@ -96,6 +117,7 @@ class AdmittanceFollower:
         self._above_s = 0.0
         self._sum = np.zeros(3)
         self._peak = 0.0
+        self._cusum = 0.0
         self._intent: Intent | None = None
         self.log: list[Intent] = []
 
@@ -118,6 +140,20 @@ class AdmittanceFollower:
         r[:] = p.virtual_damping_n_s_m * self.v
         mag = math.hypot(r[0], r[1])
         mag = max(mag, abs(r[2]))
+        if self._state == "idle" and p.onset == "cusum":
+            excess = self._excess(lead)
+            self._cusum = max(0.0, self._cusum + excess * self.dt_s)
+            if self._cusum > 0.0:
+                self._sum += lead
+            else:
+                self._sum[:] = 0.0
+            if self._cusum > p.cusum_threshold_n_s:
+                self._state, self._peak, self._cusum = "active", mag, 0.0
+                self._intent = self._classify(self._sum, t_s)
+                self._sum[:] = 0.0
+                self.log.append(self._intent)
+                return self._intent
+            return None
         if self._state == "idle":
             if mag > p.onset_n:
                 self._above_s += self.dt_s
@@ -133,7 +169,7 @@ class AdmittanceFollower:
             return None
         if self._state == "active":
             self._peak = max(self._peak, mag)
-            if mag < p.peak_fraction * self._peak:
+            if self._peak > p.onset_n and mag < p.peak_fraction * self._peak:
                 if self._intent.step == StepClass.OCHO:
                     length = p.ocho_offset_m + p.ocho_gain_m_per_n * self._peak
                 else:
@@ -145,9 +181,17 @@ class AdmittanceFollower:
                 self._state = "passing"
                 return self._intent
             return None
-        if mag < p.release_n:  # passing: wait for the lead to end
-            self._state, self._above_s = "idle", 0.0
+        # passing: wait for the lead to end (the CUSUM's: the sensed force below its drift
+        # too, or it would fire again on the pulse's tail)
+        if mag < p.release_n and (p.onset == "admittance" or self._excess(lead) < 0.0):
+            self._state, self._above_s, self._cusum = "idle", 0.0, 0.0
         return None
+
+    def _excess(self, lead: np.ndarray) -> float:
+        """The sensed lead above the CUSUM's drift [N]: the net force's or the couple's."""
+        p = self.params
+        return max(math.hypot(lead[0], lead[1]) - p.cusum_drift_n,
+                   abs(lead[2]) - p.cusum_couple_drift_n)  # fmt: skip
 
     def _classify(self, r: np.ndarray, t_s: float) -> Intent:
         p = self.params

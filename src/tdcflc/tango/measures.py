@@ -98,3 +98,54 @@ def force_rms(hand_force_n: np.ndarray) -> float:
     """RMS [N] of the hands' force magnitudes, ``hand_force_n`` (T, 2, 3)."""
     mag = np.linalg.norm(hand_force_n, axis=-1)
     return float(np.sqrt(np.mean(mag**2)))
+
+
+def led_health(
+    support: np.ndarray,
+    foot_force_n: np.ndarray,
+    sole_height_m: np.ndarray,
+    *,
+    weight_n: float,
+    planned_height_m: float,
+    targets=None,
+) -> dict:
+    """The plant's health of a led run, judged by the body weight as the study's
+    (:func:`tdcflc.sim.health.plant_health`: the same keys and shares): ``support`` (T,) the
+    planned support codes (``tdcflc.robot.support.SUPPORT_CODES``), ``foot_force_n`` (T, 2)
+    the feet's normal forces, ``sole_height_m`` (T, 2), ``planned_height_m`` the swing's
+    planned peak [m]. ``clearance_fraction``: the lowest, over the swings, of the swing
+    sole's highest point over the planned peak."""
+    from tdcflc.sim.health import DOUBLE, LEFT, RIGHT, HealthTargets, phases
+
+    t = targets or HealthTargets()
+    loaded_n = max(t.loaded_share * weight_n, t.contact_threshold_n)
+    touch_n = max(t.swing_contact_share * weight_n, t.contact_threshold_n)
+    sup = np.asarray(support)
+    loaded = foot_force_n >= loaded_n
+    single = (sup == LEFT) | (sup == RIGHT)
+    double = sup == DOUBLE
+    stance = np.where(sup == LEFT, loaded[:, 0], loaded[:, 1])
+    touching = foot_force_n > touch_n
+    swing_touch = np.where(sup == LEFT, touching[:, 1], touching[:, 0])
+    peaks = [
+        float(sole_height_m[sl, swing].max())
+        for code, swing in ((LEFT, 1), (RIGHT, 0))
+        for sl in phases(sup, code)
+    ]
+    frac = float(single.mean()) if sup.size else 0.0
+    return {
+        "support_loaded_fraction": float(stance[single].mean()) if single.any() else None,
+        "stance_loaded_fraction": float(stance[single].mean()) if single.any() else None,
+        "double_loaded_fraction": float((loaded[:, 0] & loaded[:, 1])[double].mean())
+        if double.any()
+        else None,
+        "swing_contact_fraction": float(swing_touch[single].mean()) if single.any() else None,
+        "clearance_fraction": min(peaks) / planned_height_m if peaks else None,
+        "swing_clearance_m": peaks,
+        "single_support_fraction": frac,
+        "weight_n": float(weight_n),
+        "loaded_threshold_n": float(loaded_n),
+        "swing_contact_threshold_n": float(touch_n),
+        "servo_rms_max_rad": None,
+        "servo_rms_mean_rad": None,
+    }

@@ -41,7 +41,7 @@ SIDES = ("left", "right")
 class StepTiming:
     """Phase durations of one step [s] and the swing height [m]."""
 
-    shift_s: float = 0.3
+    shift_s: float = 0.25
     swing_s: float = 0.5
     settle_s: float = 0.3
     swing_height_m: float = 0.015
@@ -52,11 +52,25 @@ class StepTiming:
     standing pose's legs are almost straight: a foot could not reach a step)."""
     crouch_s: float = 0.4
     """The lowering's duration [s] (minimum jerk, from t = 0)."""
+    rise_s: float | None = 0.1
+    """The swing foot's rise to ``swing_height_m`` and its descent, each this long [s]
+    (minimum jerk, held at the height between); None: the bump h 64 s^3 (1 - s)^3 over the
+    whole swing (docs/gait.md), which reaches 5 mm of 15 only 22 % into the swing."""
+    zmp_inset_m: float = 0.01
+    """The single-support ZMP target, moved from the stance sole's centre towards the swing
+    sole's by this much [m] (still inside the stance sole: less weight shift to do)."""
 
     def __post_init__(self) -> None:
         for name in ("shift_s", "swing_s", "settle_s", "swing_height_m", "max_length_m",
                      "crouch_s"):  # fmt: skip
             check_positive(name, getattr(self, name))
+        if self.rise_s is not None and not 0 < self.rise_s <= 0.5 * self.swing_s:
+            raise ParameterError(
+                f"rise_s must be None or in (0, swing_s / 2] = (0, {0.5 * self.swing_s}] s, "
+                f"got {self.rise_s!r}"
+            )
+        if not 0 <= self.zmp_inset_m < 0.05:
+            raise ParameterError(f"zmp_inset_m must be in [0, 0.05) m, got {self.zmp_inset_m!r}")
 
     @property
     def step_s(self) -> float:
@@ -273,6 +287,9 @@ class StepPlanner:
             stance_side = "right" if st.swing == "left" else "left"
             stance = self._sole_centre(stance_side, st.stance_pose)
             landed = 0.5 * (stance + self._sole_centre(st.swing, st.target)) + self.zmp_offset
+            if tm.zmp_inset_m > 0:  # towards the swing sole (still inside the stance sole)
+                towards = self._sole_centre(st.swing, st.start_pose) - stance
+                stance = stance + tm.zmp_inset_m * towards / max(np.linalg.norm(towards), 1e-9)
             i0 = max(k0, int(np.ceil(st.start_s / T - 1e-9)))
             i1 = min(n, int(np.ceil(self._end(st) / T - 1e-9)))
             z[done:i0] = prev  # standing between the steps
@@ -304,7 +321,11 @@ class StepPlanner:
         for s in SIDES:
             pos, yaw = self._foot_path(s, t_ticks)
             target = pos - torso  # torso upright: the torso frame is the world's, shifted
-            rot = np.stack([_rz(y) @ self.chains[s].foot_rot for y in yaw])
+            c, sn = np.cos(yaw), np.sin(yaw)
+            rz = np.zeros((yaw.size, 3, 3))
+            rz[:, 0, 0], rz[:, 0, 1], rz[:, 1, 0], rz[:, 1, 1] = c, -sn, sn, c
+            rz[:, 2, 2] = 1.0
+            rot = rz @ self.chains[s].foot_rot
             if self.robot.analytic_leg is not None:  # DARWIN: the closed form (docs/gait.md)
                 q_leg, ok = solve_leg_ik(target, rot, s, geometry=self.robot.analytic_leg)
             else:
@@ -348,15 +369,27 @@ class StepPlanner:
             s = (t - t_lift) / tm.swing_s
             a = min_jerk(s)[:, None]
             pose = st.start_pose + a * (st.target - st.start_pose)
-            sc = np.clip(s, 0.0, 1.0)
-            z = z + tm.swing_height_m * 64.0 * sc**3 * (1.0 - sc) ** 3
+            z = z + tm.swing_height_m * self._lift(s)
             break
         return np.column_stack([pose[:, :2], z]), pose[:, 2]
+
+    def _lift(self, s: np.ndarray) -> np.ndarray:
+        """The swing foot's height over ``swing_height_m`` at swing phase ``s`` in [0, 1]."""
+        tm = self.timing
+        sc = np.clip(s, 0.0, 1.0)
+        if tm.rise_s is None:
+            return 64.0 * sc**3 * (1.0 - sc) ** 3
+        r = tm.rise_s / tm.swing_s
+        return min_jerk(sc / r) * min_jerk((1.0 - sc) / r)
 
     @property
     def support_now(self) -> str:
         """'double', or the stance side while a foot swings."""
-        tm, t = self.timing, self.k_period * self.period_s
+        return self.support_at(self.k_period * self.period_s)
+
+    def support_at(self, t: float) -> str:
+        """The planned support at time ``t`` [s]: 'double', or the stance side of a swing."""
+        tm = self.timing
         for st in self.steps:
             t_lift = st.start_s + tm.shift_s
             if t_lift <= t < t_lift + tm.swing_s:

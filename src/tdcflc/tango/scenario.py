@@ -22,7 +22,9 @@ import numpy as np
 
 from tdcflc.control.registry import controller_names, make_controller
 from tdcflc.errors import check_choice, check_positive
+from tdcflc.metrics import joint_metrics
 from tdcflc.robot.description import Robot
+from tdcflc.robot.support import SUPPORT_CODES
 from tdcflc.sim.loop import ClosedLoop
 from tdcflc.sim.mbar import derive_mbar
 from tdcflc.sim.options import ControlGroup, SimOptions
@@ -34,6 +36,7 @@ from tdcflc.tango.measures import (
     accuracy,
     force_rms,
     lags,
+    led_health,
     lift_offs,
     match_leads,
 )
@@ -114,6 +117,15 @@ class TangoResult:
     feet_xy: np.ndarray
     """(T, 2, 2) the foot bodies' positions (left, right) [m]."""
     joint_names: tuple[str, ...]
+    tau_nm: np.ndarray
+    """(T, n) the torque the actuators applied [N m]."""
+    foot_force_n: np.ndarray
+    """(T, 2) the feet's normal forces (left, right) [N]."""
+    support: np.ndarray
+    """(T,) the planned support (``SUPPORT_CODES``)."""
+    weight_n: float
+    mbar: np.ndarray
+    """(n,) the controller's M-bar [kg m^2]."""
     fell: dict | None
     lag_s: np.ndarray
     planning_wall_s: list
@@ -153,10 +165,26 @@ class TangoResult:
             "fell": self.fell,
             "joint_rms_rad": {j: float(r) for j, r in zip(self.joint_names, rms, strict=True)},
             "joint_rms_max_rad": float(rms.max()) if rms.size else float("nan"),
+            "joints": self.joint_metrics(),
+            "health": self.health(),
             "planning_wall_max_s": max(self.planning_wall_s, default=0.0),
             "step_time_s": self.config.timing.step_s,
             "wall_s": self.wall_s,
         }
+
+    def joint_metrics(self) -> dict[str, dict[str, float]]:
+        """Per joint: the study's metrics (:func:`tdcflc.metrics.joint_metrics`) of the
+        planned reference minus the angle and of the applied torque."""
+        err = self.q - self.q_ref
+        return {
+            j: joint_metrics(err[:, i], self.tau_nm[:, i]) for i, j in enumerate(self.joint_names)
+        }
+
+    def health(self) -> dict:
+        """The plant's health (:func:`tdcflc.tango.measures.led_health`)."""
+        return led_health(self.support, self.foot_force_n, self.sole_height_m,
+                          weight_n=self.weight_n,
+                          planned_height_m=self.config.timing.swing_height_m)  # fmt: skip
 
 
 def _mbar(model, robot: Robot, margin: float) -> np.ndarray:
@@ -166,9 +194,9 @@ def _mbar(model, robot: Robot, margin: float) -> np.ndarray:
     return mbar
 
 
-def _sole_heights_into(model, data, robot, chains, corners, out) -> None:
-    for i, s in enumerate(SIDES):
-        b = model.body(robot.legs[s].foot).id
+def _sole_heights_into(data, foot_ids, chains, corners, out) -> None:
+    for i in range(2):
+        b = foot_ids[i]
         r = data.xmat[b].reshape(3, 3) @ chains[i].foot_rot.T
         out[i] = float((data.xpos[b] + corners[i] @ r.T)[:, 2].min())
 
@@ -187,13 +215,14 @@ def run_tango(robot: Robot, config: TangoConfig | None = None, *, seed: int) -> 
     ref = Reference(t_s=np.array([0.0, config.duration_s + dt]), joint_names=robot.joint_names,
                     q=np.tile(st.target_q_rad, (2, 1)), qd=np.zeros((2, n)),
                     qdd=np.zeros((2, n)))  # fmt: skip
+    mbar = _mbar(model, robot, config.mbar_margin)
     inner = make_controller(
-        config.controller, n, mbar=_mbar(model, robot, config.mbar_margin), dt_s=dt,
+        config.controller, n, mbar=mbar, dt_s=dt,
         kp=config.kp, kd=config.kd, torque_limit_nm=robot.torque_limits_nm[:, 1],
         leak_hz=config.leak_hz,
     )  # fmt: skip
     ctl = PlannedReference(inner)
-    options = SimOptions(duration_s=n_ticks * dt, foot_geoms=None, foot_sensors=None)
+    options = SimOptions.for_robot(robot, duration_s=n_ticks * dt)
     loop = ClosedLoop(model, ref, [ControlGroup(joints=robot.joint_names, controller=ctl)],
                       rng=np.random.default_rng([seed, 3]), options=options,
                       initial_qpos=st.qpos, initial_qvel=np.zeros(model.nv))  # fmt: skip
@@ -217,6 +246,7 @@ def run_tango(robot: Robot, config: TangoConfig | None = None, *, seed: int) -> 
     soles = np.zeros((n_ticks, 2))
     q_ref = np.zeros((n_ticks, n))
     feet = np.zeros((n_ticks, 2, 2))
+    support = np.zeros(n_ticks, dtype=np.int8)
     current = None
     plan_wall = []
     t_wall = time.perf_counter()
@@ -230,6 +260,7 @@ def run_tango(robot: Robot, config: TangoConfig | None = None, *, seed: int) -> 
         ctl.qd_ref[:] = planner.qd_chunk[i]
         ctl.qdd_ref[:] = planner.qdd_chunk[i]
         q_ref[k] = ctl.q_ref
+        support[k] = SUPPORT_CODES[planner.support_at(t)]
         sched.wrench_into(t, W[k])
         data.xfrc_applied[hand_ids] = W[k]
         if abs(t - CALIBRATE_S) < 0.5 * dt:
@@ -245,7 +276,7 @@ def run_tango(robot: Robot, config: TangoConfig | None = None, *, seed: int) -> 
                 elif current is not None:
                     planner.refine(current, intent)
                 plan_wall.append(time.perf_counter() - t0)
-        _sole_heights_into(model, data, robot, chains, corners, soles[k])
+        _sole_heights_into(data, foot_ids, chains, corners, soles[k])
         feet[k] = data.xpos[foot_ids, 0:2]
         k_done = k + 1
         if not loop.step():
@@ -267,6 +298,9 @@ def run_tango(robot: Robot, config: TangoConfig | None = None, *, seed: int) -> 
         config=config, seed=int(seed), leads=leads, intents=list(follower.log),
         outcomes=outcomes, t_s=t_s, lead_wrench=W[:m], read_lead=read[:m],
         sole_height_m=soles[:m], q=np.asarray(res.q[:m]), q_ref=q_ref[:m], feet_xy=feet[:m],
-        joint_names=robot.joint_names, fell=fell, lag_s=lags(outcomes, lifts),
+        joint_names=robot.joint_names, tau_nm=np.asarray(res.tau_applied[:m]),
+        foot_force_n=np.asarray(res.foot_force_n[:m]), support=support[:m],
+        weight_n=float(robot.weight_n), mbar=np.asarray(mbar, dtype=float), fell=fell,
+        lag_s=lags(outcomes, lifts),
         planning_wall_s=plan_wall, wall_s=wall,
     )  # fmt: skip
