@@ -41,7 +41,7 @@ SIDES = ("left", "right")
 class StepTiming:
     """Phase durations of one step [s] and the swing height [m]."""
 
-    shift_s: float = 0.25
+    shift_s: float = 0.3
     swing_s: float = 0.5
     settle_s: float = 0.3
     swing_height_m: float = 0.015
@@ -56,7 +56,7 @@ class StepTiming:
     """The swing foot's rise to ``swing_height_m`` and its descent, each this long [s]
     (minimum jerk, held at the height between); None: the bump h 64 s^3 (1 - s)^3 over the
     whole swing (docs/gait.md), which reaches 5 mm of 15 only 22 % into the swing."""
-    zmp_inset_m: float = 0.01
+    zmp_inset_m: float = 0.0
     """The single-support ZMP target, moved from the stance sole's centre towards the swing
     sole's by this much [m] (still inside the stance sole: less weight shift to do)."""
 
