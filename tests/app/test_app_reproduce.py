@@ -46,8 +46,12 @@ def test_reproduce_quick_end_to_end_and_refuses_to_overwrite(tmp_path, capsys):
     # the Monte Carlo ran on the sweep engine: one row a run in RUN/sweep/, not a figure
     from tdcflc.sweep import ResultStore
 
-    n_runs = sum(c["n_runs"] for e in res["experiments"].values()
+    n_runs = sum(c["n_runs"] for e in res["experiments"].values() if "led" not in e
                  for st in e["settings"].values() for c in st["controllers"].values())  # fmt: skip
+    # the led scenario: its runs through the tango, not the sweep (docs/tango.md)
+    led = res["experiments"]["partner-tango"]["led"]["controllers"]
+    assert set(led) == {"tdc", "tdc-flc"} and all(c["runs"] == 1 for c in led.values())
+    assert res["figures"]["partner_tango"] == "partner_tango.png"
     stored = ResultStore(out / "sweep").table(["key", "quick"]).to_pylist()
     monte_carlo = [r for r in stored if r["quick"]]
     assert len(monte_carlo) == n_runs == 2 * (26 + 7)
@@ -116,6 +120,7 @@ def test_a_stage_that_raises_is_recorded_and_the_command_exits_4(tmp_path, monke
         raise RuntimeError("boom")
 
     monkeypatch.setattr(ex, "prepare", broken)
+    monkeypatch.setattr("tdcflc.app.led_study.run_led", lambda *a, **k: broken(""))
     monkeypatch.setattr("tdcflc.app.figures.fis_figures", lambda run, figures: None)
     # the engine's workers keep a prepared preset per process (sweep.rows._prepared), and forked
     # workers inherit this process's: an earlier test's would bypass the broken prepare
@@ -128,7 +133,8 @@ def test_a_stage_that_raises_is_recorded_and_the_command_exits_4(tmp_path, monke
     assert "paper-ankle: set-up" in capsys.readouterr().err
     res = json.loads((out / "results.json").read_text())
     assert res["failed_stages"] == [
-        "paper-ankle: set-up", "whole-body: set-up", "paper-ankle: held-out frontier"
+        "paper-ankle: set-up", "whole-body: set-up", "partner-tango: led runs",
+        "paper-ankle: held-out frontier",
     ]  # fmt: skip
     assert any("boom" in m for m in res["messages"]) and res["experiments"] == {}
     assert (out / "report.md").exists()

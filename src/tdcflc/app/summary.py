@@ -147,13 +147,21 @@ def health_lines(results: Mapping[str, Any], paint: _Paint) -> list[str]:
                 for target in missed_targets(c.get("health") or {}, constant):
                     missed.setdefault(set_name, {}).setdefault(target, []).append(ctrl)
         nominal_health = (exp.get("plant") or {}).get("nominal")
-        if nominal_health is None:  # no health figures (the model has no soles it can read)
+        measured = any(
+            (c or {}).get("health")
+            for st in (exp.get("settings") or {}).values()
+            for c in (st.get("controllers") or {}).values()
+        )
+        if nominal_health is None and not measured:  # no health figures (no soles it can read)
             out.append(f"plant health, {name}: {paint.bad('not measured')}")
             continue
-        nominal = nominal_health.get("failed_targets") or []
-        head = f"plant health, {name}: nominal run " + paint.verdict(
-            not nominal, "meets every target", "misses " + ", ".join(nominal)
-        )
+        if nominal_health is None:  # a led scenario: no nominal run, the runs' health only
+            head = f"plant health, {name}: no nominal run"
+        else:
+            nominal = nominal_health.get("failed_targets") or []
+            head = f"plant health, {name}: nominal run " + paint.verdict(
+                not nominal, "meets every target", "misses " + ", ".join(nominal)
+            )
         if missed:
             n_ctrl = {
                 s: len(st.get("controllers") or {}) for s, st in (exp.get("settings") or {}).items()

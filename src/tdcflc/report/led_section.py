@@ -79,7 +79,6 @@ def led_section(name: str, exp: Mapping[str, Any]) -> list[str]:
             ],
             rows,
         ),
-        "",
     ]
     tdc, flc = ctrls.get("tdc"), ctrls.get("tdc-flc")
     if isinstance(tdc, Mapping) and isinstance(flc, Mapping):

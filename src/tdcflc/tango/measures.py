@@ -115,7 +115,7 @@ def led_health(
     the feet's normal forces, ``sole_height_m`` (T, 2), ``planned_height_m`` the swing's
     planned peak [m]. ``clearance_fraction``: the lowest, over the swings, of the swing
     sole's highest point over the planned peak."""
-    from tdcflc.sim.health import DOUBLE, LEFT, RIGHT, HealthTargets, phases
+    from tdcflc.sim.health import DOUBLE, LEFT, RIGHT, HealthTargets, failed_targets, phases
 
     t = targets or HealthTargets()
     loaded_n = max(t.loaded_share * weight_n, t.contact_threshold_n)
@@ -133,7 +133,7 @@ def led_health(
         for sl in phases(sup, code)
     ]
     frac = float(single.mean()) if sup.size else 0.0
-    return {
+    out = {
         "support_loaded_fraction": float(stance[single].mean()) if single.any() else None,
         "stance_loaded_fraction": float(stance[single].mean()) if single.any() else None,
         "double_loaded_fraction": float((loaded[:, 0] & loaded[:, 1])[double].mean())
@@ -149,3 +149,5 @@ def led_health(
         "servo_rms_max_rad": None,
         "servo_rms_mean_rad": None,
     }
+    out["failed_targets"] = failed_targets(out, t, nominal=False)
+    return out
