@@ -3,7 +3,7 @@ its controllers, its held-out seeds), made for any robot, refused by the sweep's
 
 import pytest
 
-from tdcflc.errors import ParameterError
+from tdcflc.errors import LookupNameError, ParameterError
 from tdcflc.study import declaration as D
 from tdcflc.study.preset_names import LED_PRESET_NAMES, PRESET_NAMES, STUDY_PRESET_NAMES
 from tdcflc.study.presets import LedScenario, get_preset
@@ -35,14 +35,14 @@ def test_the_led_preset_on_op3():
 def test_the_sweep_refuses_a_led_preset():
     from tdcflc.sweep import runs as R
 
-    with pytest.raises(ParameterError, match="preset"):
+    with pytest.raises(LookupNameError, match="preset 'partner-tango' is unknown"):
         R.resolve("partner-tango", "led", "tdc", 0, {}, quick=True)
 
 
 def test_bad_led_scenarios_are_refused():
-    with pytest.raises(ParameterError, match="figure_controller"):
+    with pytest.raises(LookupNameError, match="figure_controller"):
         LedScenario(controllers=("tdc",), figure_controller="tdc-flc")
     with pytest.raises(ParameterError, match="seeds"):
         LedScenario(seeds=())
-    with pytest.raises(ParameterError, match="controller"):
+    with pytest.raises(LookupNameError, match="controller"):
         LedScenario(controllers=("tdc", "no-such"))
