@@ -12,7 +12,8 @@ import pytest
 
 from sim_standins import StandinTDC, arm_model, sine_reference
 from tdcflc.control import TDC, LinearCorrection, controller_names, make_controller
-from tdcflc.control.registry import BUILTIN_NAMES
+from tdcflc.control.registry import BENCHMARK_NAMES, BUILTIN_NAMES
+from tdcflc.control.variants import VariantTDC
 from tdcflc.sim import PAPER_DISTURBANCE, ClosedLoop, ControlGroup, JointDisturbance
 from tdcflc.sim.options import SimOptions
 from tdcflc.sim.reference import Reference
@@ -74,6 +75,39 @@ def test_every_builtin_controller_runs_compiled_and_equals_the_general_path_bit_
     np.testing.assert_array_equal(c_fast.last_correction, c_slow.last_correction)
 
 
+@pytest.mark.parametrize("name", ("tdc-pwl", "tdc-asmc", "tdc-pntsm"))
+def test_the_benchmark_controllers_run_compiled_and_equal_the_general_path_bit_for_bit(name):
+    """TDC-PWL, TDC-ASMC (whose adaptive gain is state) and TDC-PNTSM (which reads e and ed)
+    on the compiled tick: the same logs, torques and metrics as their own torque() calls, and
+    the correction's state where those calls leave it."""
+    assert name in BENCHMARK_NAMES
+    fast, slow = _loop(_make(name)), _loop(_make(name), general=True)
+    assert fast.compiled and not slow.compiled
+    a, b = fast.run(), slow.run()
+    assert a.status == b.status == "complete" and a.n_done == b.n_done == fast.n_ticks
+    for log in LOGS:
+        np.testing.assert_array_equal(getattr(a, log), getattr(b, log), err_msg=log)
+    assert a.metrics() == b.metrics()
+    assert np.any(a.correction[:, 0] != 0.0)  # the correction acted
+    c_fast, c_slow = fast._groups[0][0].correction, slow._groups[0][0].correction
+    for attr in ("gain", "_next", "errors"):
+        if getattr(c_slow, attr, None) is not None:
+            np.testing.assert_array_equal(getattr(c_fast, attr), getattr(c_slow, attr))
+    if name == "tdc-asmc":  # the gain adapted (state committed tick by tick)
+        assert not np.array_equal(c_fast.gain, c_fast.kmin)
+
+
+def test_state_corrections_under_a_plain_tdc_take_the_general_path():
+    """ASMC's gain is committed and PNTSM's e handed over by VariantTDC only: under a plain TDC
+    the kernel would not behave as its torque() does, so the general path runs it."""
+    for name in ("tdc-asmc", "tdc-pntsm"):
+        ctl = _make(name)
+        assert type(ctl) is VariantTDC and _loop(ctl).compiled
+        plain = TDC(0.01, 100.0, 20.0, 1e-3, correction=type(ctl.correction)(*ctl.correction._v),
+                    n=1)  # fmt: skip
+        assert not _loop(plain).compiled
+
+
 def test_the_compiled_tick_saturates_as_the_general_path_and_steps_tick_by_tick_alike():
     a = _loop(_make("tdc-flc"), limit=0.05)
     whole = _loop(_make("tdc-flc"), limit=0.05, general=True).run()
@@ -91,15 +125,19 @@ def test_a_refused_tick_ends_both_paths_at_the_same_tick_and_joint():
     qd[120:, 0] = 1e308  # the shoulder's K_D ed overflows from 0.12 s: the controller refuses
     bad = Reference(t_s=ref.t_s, joint_names=JOINTS, q=ref.q, qd=qd, qdd=ref.qdd,
                     support=ref.support, tau_ff_nm=ref.tau_ff_nm)  # fmt: skip
-    for name in ("tdc", "tdc-tsm", "tdc-flc"):
-        fast = _loop(_make(name), reference=bad).run()
-        slow = _loop(_make(name), reference=bad, general=True).run()
+    for name in ("tdc", "tdc-tsm", "tdc-flc", "tdc-asmc", "tdc-pntsm"):
+        fast_loop, slow_loop = _loop(_make(name), reference=bad), _loop(_make(name), reference=bad,
+                                                                         general=True)  # fmt: skip
+        fast, slow = fast_loop.run(), slow_loop.run()
         assert fast.status == slow.status == "diverged", name
         assert fast.failure == slow.failure and fast.failure.joint == "shoulder"
         assert "non-finite" in fast.failure.reason
         assert fast.failure.time_s == pytest.approx(0.120)
         for log in LOGS:
             np.testing.assert_array_equal(getattr(fast, log), getattr(slow, log), err_msg=log)
+        corr = fast_loop._groups[0][0].correction, slow_loop._groups[0][0].correction
+        if name == "tdc-asmc":  # the refused tick committed no gain on either path
+            np.testing.assert_array_equal(corr[0].gain, corr[1].gain)
 
 
 class _Gamma:

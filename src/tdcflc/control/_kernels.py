@@ -251,3 +251,65 @@ def tsm_output(s, gain, power, out):  # pragma: no cover - compiled
             out[i] = -gain[i] * math.pow(-v, power[i])
         else:
             out[i] = 0.0
+
+
+@njit(cache=True)
+def pwl_output(s, ds, inv_se, inv_sde, k_over_w, knots, V, w_d, out):  # pragma: no cover
+    """TDC-PWL's c = K S_u h(s / S_e, ds / S_de) / w (:mod:`tdcflc.control.pwl`): ``knots``
+    (4,) of |err|, ``V`` (2, 3, 4) the node values, ``w_d`` the derr half width."""
+    for i in range(s.shape[0]):
+        e = s[i] * inv_se[i]
+        e = min(max(e, -1.0), 1.0)
+        d = ds[i] * inv_sde[i]
+        d = min(max(d, -w_d), w_d)
+        side = 1 if e >= 0.0 else 0
+        a = abs(e)
+        m = 3
+        while m > 0 and a < knots[m]:
+            m -= 1
+        # a in [knots[m], knots[m + 1]) (m = 3: beyond the last knot, constant)
+        vals0 = 0.0
+        vals1 = 0.0
+        vals2 = 0.0
+        if m == 3:
+            vals0, vals1, vals2 = V[side, 0, 3], V[side, 1, 3], V[side, 2, 3]
+        else:
+            t = (a - knots[m]) / (knots[m + 1] - knots[m])
+            vals0 = V[side, 0, m] + t * (V[side, 0, m + 1] - V[side, 0, m])
+            vals1 = V[side, 1, m] + t * (V[side, 1, m + 1] - V[side, 1, m])
+            vals2 = V[side, 2, m] + t * (V[side, 2, m + 1] - V[side, 2, m])
+        u = d / w_d
+        if u < 0.0:
+            v = vals1 + (-u) * (vals0 - vals1)
+        else:
+            v = vals1 + u * (vals2 - vals1)
+        out[i] = k_over_w[i] * v if e >= 0.0 else -k_over_w[i] * v
+
+
+@njit(cache=True)
+def asmc_output(s, gain, kmin, eps, alpha, dt, out, nxt):  # pragma: no cover - compiled
+    """TDC-ASMC's c = K_k sgn(s) into ``out`` and the proposed K_{k+1} into ``nxt``
+    (:class:`tdcflc.control.variants.AsmcCorrection`; committed only for an accepted call)."""
+    for i in range(s.shape[0]):
+        a = abs(s[i])
+        out[i] = gain[i] * (1.0 if s[i] > 0.0 else (-1.0 if s[i] < 0.0 else 0.0))
+        if a > eps[i]:
+            nxt[i] = gain[i] + dt * alpha[i] * a
+        else:
+            k = gain[i] - dt * alpha[i] * eps[i] * eps[i] / max(a, 1e-3 * eps[i])
+            nxt[i] = max(kmin[i], k)
+        if not math.isfinite(a):  # a refused call: out is not finite, TDC refuses it
+            nxt[i] = gain[i]
+
+
+@njit(cache=True)
+def pntsm_output(e, ed, gamma, p, k1, k2, rho, kp, kd, out):  # pragma: no cover - compiled
+    """TDC-PNTSM's c = u - (K_d ed + K_p e) (:class:`tdcflc.control.variants.PntsmCorrection`)."""
+    for i in range(e.shape[0]):
+        x = ed[i]
+        sx = 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+        ax = abs(x)
+        sigma = e[i] + gamma[i] * sx * ax**p
+        ss = 1.0 if sigma > 0.0 else (-1.0 if sigma < 0.0 else 0.0)
+        u = sx * ax ** (2.0 - p) / (gamma[i] * p) + k1[i] * sigma + k2[i] * ss * abs(sigma) ** rho
+        out[i] = u - (kd[i] * x + kp[i] * e[i])

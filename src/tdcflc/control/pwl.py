@@ -30,8 +30,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from tdcflc.control import _kernels as K
 from tdcflc.control.base import joint_array
 from tdcflc.control.corrections import _BindOnce
 from tdcflc.control.family import FamilySpaces, SearchSpace, quantiles
@@ -75,37 +75,6 @@ def pwl_centre_slope(shape: FlcShape) -> float:
     return float(0.5 * (lv[shape.neg[7]] + lv[shape.pos[1]]) / half_span(shape))
 
 
-@njit(cache=True)
-def _pwl_output(s, ds, inv_se, inv_sde, k_over_w, knots, V, w_d, out):  # pragma: no cover
-    for i in range(s.shape[0]):
-        e = s[i] * inv_se[i]
-        e = min(max(e, -1.0), 1.0)
-        d = ds[i] * inv_sde[i]
-        d = min(max(d, -w_d), w_d)
-        side = 1 if e >= 0.0 else 0
-        a = abs(e)
-        m = 3
-        while m > 0 and a < knots[m]:
-            m -= 1
-        # a in [knots[m], knots[m + 1]) (m = 3: beyond the last knot, constant)
-        vals0 = 0.0
-        vals1 = 0.0
-        vals2 = 0.0
-        if m == 3:
-            vals0, vals1, vals2 = V[side, 0, 3], V[side, 1, 3], V[side, 2, 3]
-        else:
-            t = (a - knots[m]) / (knots[m + 1] - knots[m])
-            vals0 = V[side, 0, m] + t * (V[side, 0, m + 1] - V[side, 0, m])
-            vals1 = V[side, 1, m] + t * (V[side, 1, m + 1] - V[side, 1, m])
-            vals2 = V[side, 2, m] + t * (V[side, 2, m + 1] - V[side, 2, m])
-        u = d / w_d
-        if u < 0.0:
-            v = vals1 + (-u) * (vals0 - vals1)
-        else:
-            v = vals1 + u * (vals2 - vals1)
-        out[i] = k_over_w[i] * v if e >= 0.0 else -k_over_w[i] * v
-
-
 class PwlCorrection(_BindOnce):
     """c = K S_u h(s / S_e, Δs / S_de) / w (module doc) [rad/s^2].
 
@@ -137,7 +106,7 @@ class PwlCorrection(_BindOnce):
         self._k_over_w = gain * u_scale / self.w
 
     def compute(self, s, ds, out) -> None:
-        _pwl_output(
+        K.pwl_output(
             s, ds, self._inv_se, self._inv_sde, self._k_over_w, self.knots, self.V,
             self.shape.w_derr, out,
         )  # fmt: skip

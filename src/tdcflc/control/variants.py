@@ -36,7 +36,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from tdcflc.control import _kernels as K
 from tdcflc.control.base import check_scalar, joint_array
@@ -79,32 +78,6 @@ class VariantTDC(TDC):
         return out
 
 
-@njit(cache=True)
-def _asmc(s, gain, kmin, eps, alpha, dt, out, nxt):  # pragma: no cover - compiled
-    for i in range(s.shape[0]):
-        a = abs(s[i])
-        out[i] = gain[i] * (1.0 if s[i] > 0.0 else (-1.0 if s[i] < 0.0 else 0.0))
-        if a > eps[i]:
-            nxt[i] = gain[i] + dt * alpha[i] * a
-        else:
-            k = gain[i] - dt * alpha[i] * eps[i] * eps[i] / max(a, 1e-3 * eps[i])
-            nxt[i] = max(kmin[i], k)
-        if not math.isfinite(a):  # a refused call: out is not finite, TDC refuses it
-            nxt[i] = gain[i]
-
-
-@njit(cache=True)
-def _pntsm(e, ed, gamma, p, k1, k2, rho, kp, kd, out):  # pragma: no cover - compiled
-    for i in range(e.shape[0]):
-        x = ed[i]
-        sx = 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
-        ax = abs(x)
-        sigma = e[i] + gamma[i] * sx * ax**p
-        ss = 1.0 if sigma > 0.0 else (-1.0 if sigma < 0.0 else 0.0)
-        u = sx * ax ** (2.0 - p) / (gamma[i] * p) + k1[i] * sigma + k2[i] * ss * abs(sigma) ** rho
-        out[i] = u - (kd[i] * x + kp[i] * e[i])
-
-
 class AsmcCorrection(_BindOnce):
     """c = K_k sgn(s) with the adaptive gain of the module doc (after R32).
 
@@ -134,7 +107,7 @@ class AsmcCorrection(_BindOnce):
         self._next[:] = self.kmin
 
     def compute(self, s, ds, out) -> None:
-        _asmc(s, self.gain, self.kmin, self.eps, self.alpha, self.dt, out, self._next)
+        K.asmc_output(s, self.gain, self.kmin, self.eps, self.alpha, self.dt, out, self._next)
 
     def commit(self) -> None:
         self.gain[:] = self._next
@@ -235,7 +208,7 @@ class PntsmCorrection(_BindOnce):
     def compute(self, s, ds, out) -> None:
         if self._ed is None:
             raise ParameterError("a PntsmCorrection needs VariantTDC (it reads e and ed)")
-        _pntsm(self.errors, self._ed, self.gamma, self.power, self.k1, self.k2, self.rho,
+        K.pntsm_output(self.errors, self._ed, self.gamma, self.power, self.k1, self.k2, self.rho,
                self._kp, self._kd, out)  # fmt: skip
 
 

@@ -4,8 +4,12 @@
 :func:`tdcflc.sim.tick_kernel.tick` (the fast path of :class:`~tdcflc.sim.loop.ClosedLoop`):
 the controllers it knows are :class:`~tdcflc.control.TDC` with no correction or one of
 :class:`~tdcflc.control.LinearCorrection`, :class:`~tdcflc.control.TerminalSlidingCorrection`,
-:class:`~tdcflc.control.FuzzyCorrection` (with a FIS of :mod:`tdcflc.fuzzy`), the
-:class:`~tdcflc.control.PD` and the :class:`~tdcflc.sim.servo.PDServo` (exactly these classes: a
+:class:`~tdcflc.control.FuzzyCorrection` (with a FIS of :mod:`tdcflc.fuzzy`) or
+:class:`~tdcflc.control.pwl.PwlCorrection`; the benchmark's
+:class:`~tdcflc.control.variants.VariantTDC` with one of these, an
+:class:`~tdcflc.control.variants.AsmcCorrection` or a
+:class:`~tdcflc.control.variants.PntsmCorrection`; the :class:`~tdcflc.control.PD` and the
+:class:`~tdcflc.sim.servo.PDServo` (exactly these classes: a
 subclass may change ``torque``). Any other controller or correction (one registered from
 outside, a :class:`~tdcflc.sim.hardware.HardwareInterface`, computed torque) runs the whole run
 through the general path, which calls each controller's ``torque()`` from Python every tick (a
@@ -31,7 +35,9 @@ from tdcflc.control.corrections import (
     TerminalSlidingCorrection,
 )
 from tdcflc.control.pd import PD
+from tdcflc.control.pwl import PwlCorrection
 from tdcflc.control.tdc import TDC
+from tdcflc.control.variants import AsmcCorrection, PntsmCorrection, VariantTDC
 from tdcflc.fuzzy.packing import with_scratch
 from tdcflc.sim import tick_kernel as TK
 from tdcflc.sim.kernels import FRICTION_DOF
@@ -43,14 +49,23 @@ _efc_words_cache: list[tuple[int, int, int]] = []
 _warned: set[str] = set()
 
 
-def _correction_kind(corr) -> int | None:
+_STATELESS = {
+    LinearCorrection: TK.CORR_LINEAR,
+    TerminalSlidingCorrection: TK.CORR_TSM,
+    FuzzyCorrection: TK.CORR_FUZZY,
+    PwlCorrection: TK.CORR_PWL,
+}
+# the corrections with state or that read the joint errors: only under VariantTDC, which
+# commits their state and hands them e (under a plain TDC they behave otherwise: the general path)
+_VARIANT = {AsmcCorrection: TK.CORR_ASMC, PntsmCorrection: TK.CORR_PNTSM}
+
+
+def _correction_kind(corr, variant: bool = False) -> int | None:
     if corr is None:
         return TK.CORR_NONE
-    kind = {
-        LinearCorrection: TK.CORR_LINEAR,
-        TerminalSlidingCorrection: TK.CORR_TSM,
-        FuzzyCorrection: TK.CORR_FUZZY,
-    }.get(type(corr))
+    kind = _STATELESS.get(type(corr))
+    if kind is None and variant:
+        kind = _VARIANT.get(type(corr))
     if kind == TK.CORR_FUZZY and not hasattr(corr.fis, "_packed"):
         return None  # a FIS from elsewhere: its own evaluator, from Python
     return kind
@@ -58,8 +73,9 @@ def _correction_kind(corr) -> int | None:
 
 def controller_kind(ctl) -> int | None:
     """The kernel's code of ``ctl`` (``KIND_*``), or None when only the general path runs it."""
-    if type(ctl) is TDC:
-        return TK.KIND_TDC if _correction_kind(ctl.correction) is not None else None
+    if type(ctl) is TDC or type(ctl) is VariantTDC:
+        variant = type(ctl) is VariantTDC
+        return TK.KIND_TDC if _correction_kind(ctl.correction, variant) is not None else None
     if type(ctl) is PD:
         return TK.KIND_PD
     if type(ctl) is PDServo:
@@ -287,7 +303,7 @@ class TickTables:
         put(ab + TK.GA_S, ctl._S)
         put(ab + TK.GA_OUT, ctl._out)
         corr = ctl.correction
-        kind = _correction_kind(corr)
+        kind = _correction_kind(corr, type(ctl) is VariantTDC)
         D[db + TK.GD_CORR] = kind
         if kind == TK.CORR_LINEAR:
             put(ab + TK.GA_C1, np.ascontiguousarray(corr.gain, dtype=np.float64))
@@ -307,3 +323,23 @@ class TickTables:
             put(ab + TK.GA_IA, ia)
             D[db + TK.GD_NFD], D[db + TK.GD_NIA] = buf.size, ia.size
             F[fb + TK.GF_Y0] = corr.y0
+        elif kind == TK.CORR_PWL:
+            put(ab + TK.GA_C1, np.ascontiguousarray(corr._inv_se, dtype=np.float64))
+            put(ab + TK.GA_C2, np.ascontiguousarray(corr._inv_sde, dtype=np.float64))
+            put(ab + TK.GA_C3, np.ascontiguousarray(corr._k_over_w, dtype=np.float64))
+            put(ab + TK.GA_X, np.ascontiguousarray(corr.knots, dtype=np.float64))
+            put(ab + TK.GA_Y, np.ascontiguousarray(corr.V, dtype=np.float64))
+            F[fb + TK.GF_P1] = float(corr.shape.w_derr)
+        elif kind == TK.CORR_ASMC:  # the correction's own state arrays (K_k, K_{k+1})
+            put(ab + TK.GA_C1, corr.gain)
+            put(ab + TK.GA_C2, np.ascontiguousarray(corr.kmin, dtype=np.float64))
+            put(ab + TK.GA_C3, np.ascontiguousarray(corr.eps, dtype=np.float64))
+            put(ab + TK.GA_X, np.ascontiguousarray(corr.alpha, dtype=np.float64))
+            put(ab + TK.GA_FD, corr._next)
+            F[fb + TK.GF_P1] = float(corr.dt)
+        elif kind == TK.CORR_PNTSM:  # e is written into the correction's own buffer
+            put(ab + TK.GA_C1, corr.errors)
+            put(ab + TK.GA_C2, np.ascontiguousarray(corr.gamma, dtype=np.float64))
+            put(ab + TK.GA_C3, np.ascontiguousarray(corr.k1, dtype=np.float64))
+            put(ab + TK.GA_X, np.ascontiguousarray(corr.k2, dtype=np.float64))
+            F[fb + TK.GF_P1], F[fb + TK.GF_P2] = float(corr.power), float(corr.rho)

@@ -60,12 +60,12 @@ GD = 8
 # ---- F: scalars
 F_THR = 0
 F_G0 = 1  # per group: GF_* entries
-GF_KP, GF_KD, GF_JFF, GF_LIM, GF_Y0 = range(5)
-GF = 5
+GF_KP, GF_KD, GF_JFF, GF_LIM, GF_Y0, GF_P1, GF_P2 = range(7)
+GF = 7
 
 # controller kinds and correction kinds
 KIND_TDC, KIND_PD, KIND_SERVO = 1, 2, 3
-CORR_NONE, CORR_LINEAR, CORR_TSM, CORR_FUZZY = 0, 1, 2, 3
+CORR_NONE, CORR_LINEAR, CORR_TSM, CORR_FUZZY, CORR_PWL, CORR_ASMC, CORR_PNTSM = range(7)
 
 # modes and the codes beyond detect.Status
 SENSE, CONTROL = 1, 2
@@ -159,12 +159,17 @@ def _tdc(k, g, a, m, A, D, F, st, qr, qdr, qddr, change, fault):  # pragma: no c
             S[CK.ST_S, i] = 0.0
             S[CK.ST_DS, i] = 0.0
     b = a + m
+    corr = D[db + GD_CORR]
+    fb = F_G0 + g * GF
+    if corr == CORR_PNTSM:  # VariantTDC.torque: e = q_ref - q into the correction's buffer
+        err = _f1(A[ab + GA_C1], m)
+        for i in range(m):
+            err[i] = qr[k, a + i] - st[0, a + i]
     code = CK.tdc_pre(
         st[0, a:b], st[1, a:b], qr[k, a:b], qdr[k, a:b], qddr[k, a:b], st[3, a:b], cpar, cfg, S
     )
     if code:
         return code
-    corr = D[db + GD_CORR]
     s = S[CK.NX + CK.ST_S]
     c = S[CK.NX + CK.ST_CORR]
     if corr == CORR_LINEAR:  # LinearCorrection.compute: np.multiply(gain, s, out=c)
@@ -186,8 +191,31 @@ def _tdc(k, g, a, m, A, D, F, st, qr, qdr, qddr, change, fault):  # pragma: no c
         if status:
             fault[0] = status
             return -CODE_FIS
-        CK.fuzzy_output(y, F[F_G0 + g * GF + GF_Y0], _f1(A[ab + GA_C3], m), c)
-    return CK.tdc_post(cpar, cfg, S)
+        CK.fuzzy_output(y, F[fb + GF_Y0], _f1(A[ab + GA_C3], m), c)
+    elif corr == CORR_PWL:  # PwlCorrection.compute
+        CK.pwl_output(
+            s, S[CK.NX + CK.ST_DS], _f1(A[ab + GA_C1], m), _f1(A[ab + GA_C2], m),
+            _f1(A[ab + GA_C3], m), _f1(A[ab + GA_X], 4), _f3(A[ab + GA_Y], 2, 3, 4), F[fb + GF_P1],
+            c,
+        )  # fmt: skip
+    elif corr == CORR_ASMC:  # AsmcCorrection.compute (K_k in C1, K_{k+1} proposed in FD)
+        CK.asmc_output(
+            s, _f1(A[ab + GA_C1], m), _f1(A[ab + GA_C2], m), _f1(A[ab + GA_C3], m),
+            _f1(A[ab + GA_X], m), F[fb + GF_P1], c, _f1(A[ab + GA_FD], m),
+        )  # fmt: skip
+    elif corr == CORR_PNTSM:  # PntsmCorrection.compute, ed the proposed row of the state
+        CK.pntsm_output(
+            _f1(A[ab + GA_C1], m), S[CK.NX + CK.ST_ED], _f1(A[ab + GA_C2], m), F[fb + GF_P1],
+            _f1(A[ab + GA_C3], m), _f1(A[ab + GA_X], m), F[fb + GF_P2], cpar[CK.PAR_KP],
+            cpar[CK.PAR_KD], c,
+        )  # fmt: skip
+    code = CK.tdc_post(cpar, cfg, S)
+    if code == 0 and corr == CORR_ASMC:  # VariantTDC: commit() after an accepted call
+        gain = _f1(A[ab + GA_C1], m)
+        nxt = _f1(A[ab + GA_FD], m)
+        for i in range(m):
+            gain[i] = nxt[i]
+    return code
 
 
 @numba.njit(cache=_CACHE)
