@@ -77,7 +77,7 @@ def test_score_designs_on_the_engine_orders_scores_by_design_and_seed(tmp_path):
 
 
 def test_a_run_that_raises_stops_the_batch_and_stays_an_error_on_rerun(tmp_path, monkeypatch):
-    def broken(run):
+    def broken(run, **_):
         raise RuntimeError("injected fault")
 
     jobs = _jobs(_designs()[:2], (1000, 1001))  # TDC's batch, then TDC-IVF's

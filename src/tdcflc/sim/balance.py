@@ -15,6 +15,7 @@ import numpy as np
 from tdcflc.robot.contact import signed_distance_inside, support_polygon
 from tdcflc.sim.health import darwin_sole_geoms
 from tdcflc.sim.kernels import MARGIN_EVERY
+from tdcflc.sim.online import COP_TOLERANCE_M
 from tdcflc.sim.result import SimResult
 
 
@@ -26,9 +27,13 @@ def cop_support_margin(
 
     Returns ``{"min_margin_m", "fraction_inside", "n_samples"}``; "inside" allows
     ``tolerance_m`` (1 mm: a CoP on a sole edge, where the box's corner contacts lie, counts as
-    inside). NaN / 0 when nothing was measured (a model without feet).
+    inside). NaN / 0 when nothing was measured (a model without feet). A run that kept the
+    summary log only gives the check counted as it ran (``result.cop``, at the defaults).
     """
     every = max(1, int(every))
+    if result.cop is not None and every == MARGIN_EVERY and tolerance_m == COP_TOLERANCE_M:
+        return dict(result.cop)  # counted as the run went (the summary log)
+    result.require_logs("cop_support_margin")
     ks = np.arange(0, result.n_done, every)
     force = np.asarray(result.foot_force_n)[ks]
     cop = np.asarray(result.cop_xy)[ks]

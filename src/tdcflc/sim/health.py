@@ -52,7 +52,21 @@ import numpy as np
 
 from tdcflc.errors import ParameterError, check_positive
 from tdcflc.robot.feet import sole_boxes
-from tdcflc.robot.support import SUPPORT_CODES, per_side
+from tdcflc.robot.support import per_side
+from tdcflc.sim.health_counts import (
+    DOUBLE,
+    LEFT,
+    RIGHT,
+    HealthCounts,
+    failed_targets,
+    health_figures,
+    load_thresholds,
+    phases,
+    reversal_count,
+    reversal_rate,
+    sign_change_rate,
+    swing_peaks,
+)
 from tdcflc.sim.kernels import lowest_point_z
 from tdcflc.sim.result import SimResult
 
@@ -72,7 +86,11 @@ def __getattr__(name: str) -> object:
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-LEFT, RIGHT, DOUBLE = SUPPORT_CODES["left"], SUPPORT_CODES["right"], SUPPORT_CODES["double"]
+__all__ = [
+    "DOUBLE", "LEFT", "RIGHT", "HealthCounts", "HealthTargets", "SoleHeights", "failed_targets",
+    "health_figures", "load_thresholds", "phases", "plant_health", "reversal_count",
+    "reversal_rate", "run_sole_heights", "sign_change_rate", "summarize_health", "swing_peaks",
+]  # fmt: skip
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -116,35 +134,6 @@ class HealthTargets:
 
     def to_json(self) -> dict:
         return asdict(self)
-
-
-def reversal_count(qd: np.ndarray, stick_band: float) -> int:
-    """Reversals of motion in the velocity series ``qd`` (T,): sign changes between successive
-    ticks outside the stick band ``|qd| <= stick_band`` (ticks inside it are skipped)."""
-    v = np.asarray(qd, dtype=float)
-    sign = np.sign(v[np.abs(v) > stick_band])
-    return int(np.count_nonzero(sign[1:] != sign[:-1]))
-
-
-def reversal_rate(qd: np.ndarray, stick_band: float) -> float:
-    """:func:`reversal_count` per tick interval (T - 1); NaN for fewer than 2 ticks."""
-    n = np.asarray(qd).size
-    return reversal_count(qd, stick_band) / (n - 1) if n > 1 else math.nan
-
-
-def sign_change_rate(qd: np.ndarray) -> float:
-    """Fraction of tick intervals on which the velocity's sign changes (no stick band)."""
-    v = np.asarray(qd, dtype=float)
-    if v.size < 2:
-        return math.nan
-    return float(np.mean(np.sign(v[1:]) * np.sign(v[:-1]) < 0))
-
-
-def phases(codes: np.ndarray, code: int) -> list[slice]:
-    """The runs of consecutive ticks whose support code is ``code``, as slices."""
-    on = np.asarray(codes) == code
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(np.int8), [0]])))
-    return [slice(int(a), int(b)) for a, b in zip(edges[0::2], edges[1::2], strict=True)]
 
 
 class SoleHeights:
@@ -222,16 +211,6 @@ def run_sole_heights(result: SimResult, sole_heights: SoleHeights) -> np.ndarray
     return out
 
 
-def swing_peaks(heights: np.ndarray, support: np.ndarray) -> list[float]:
-    """Per single-support phase of ``support`` (codes, in time order), the highest swing-sole
-    height [m] in ``heights`` (T, 2: left, right sole)."""
-    out = []
-    for code, swing in ((LEFT, 1), (RIGHT, 0)):
-        for sl in phases(support, code):
-            out.append((sl.start, float(heights[sl, swing].max())))
-    return [h for _, h in sorted(out)]
-
-
 def plant_health(
     result: SimResult,
     *,
@@ -251,10 +230,10 @@ def plant_health(
     ``weight_n``: the body weight [N] the load shares are of; default the weight of the model
     of ``sole_heights`` (:attr:`SoleHeights.weight_n`: its total mass times |gravity|).
     """
+    result.require_logs("plant_health")
     t = targets or HealthTargets()
     w = sole_heights.weight_n if weight_n is None else check_positive("weight_n", weight_n)
-    loaded_n = max(t.loaded_share * w, t.contact_threshold_n)
-    touch_n = max(t.swing_contact_share * w, t.contact_threshold_n)
+    loaded_n, touch_n = load_thresholds(t, w)
     sup = np.asarray(result.support_planned)
     force = np.asarray(result.foot_force_n)
     loaded = force >= loaded_n
@@ -262,40 +241,12 @@ def plant_health(
     double = sup == DOUBLE
     single = (sup == LEFT) | (sup == RIGHT)
     stance_loaded = np.where(sup == LEFT, loaded[:, 0], loaded[:, 1])
-    # the support target judges the stance foot of single support (module doc): in double
-    # support the load moves from one foot to the other, so a foot just put down or about to
-    # lift carries less than the share by design; both feet's share there is reported apart
-    out: dict = {
-        "support_loaded_fraction": float(stance_loaded[single].mean()) if single.any() else None,
-        "stance_loaded_fraction": float(stance_loaded[single].mean()) if single.any() else None,
-        "double_loaded_fraction": float(both[double].mean()) if double.any() else None,
-        "weight_n": float(w),
-        "loaded_threshold_n": float(loaded_n),
-        "swing_contact_threshold_n": float(touch_n),
-    }
     touching = force > touch_n
     swing_touch = np.where(sup == LEFT, touching[:, 1], touching[:, 0])
-    out["swing_contact_fraction"] = float(swing_touch[single].mean()) if single.any() else None
-
-    achieved = swing_peaks(run_sole_heights(result, sole_heights), sup)
-    peaks = swing_peaks(np.asarray(planned_heights_m)[: sup.size], sup)
-    fractions = [a / p for a, p in zip(achieved, peaks, strict=True) if p > 0]
-    out["swing_clearance_m"] = achieved
-    out["planned_clearance_m"] = peaks
-    out["clearance_fraction"] = float(min(fractions)) if fractions else None
-
     names = result.joint_names
     e = result.error
     servo = [i for i, j in enumerate(names) if j not in set(test_joints)]
-    if servo and result.n_done:
-        rms = np.sqrt(np.mean(e[:, servo] ** 2, axis=0))
-        w = int(np.argmax(rms))
-        out["servo_rms_max_rad"] = float(rms[w])
-        out["servo_rms_mean_rad"] = float(rms.mean())
-        out["servo_worst_joint"] = names[servo[w]]
-    else:
-        out["servo_rms_max_rad"] = out["servo_rms_mean_rad"] = out["servo_worst_joint"] = None
-
+    rms = np.sqrt(np.mean(e[:, servo] ** 2, axis=0)) if servo and result.n_done else None
     band = t.stick_velocity_rad_s
     friction_nm = dict(friction_nm or {})
     joints = {}
@@ -304,34 +255,30 @@ def plant_health(
         qd = result.qd[:, i]
         fc = friction_nm.get(j, 0.0)
         if fc > 0:
-            stick = float(np.mean(np.abs(result.coulomb[:, i]) < (1.0 - 1e-3) * fc))
+            stick = int(np.count_nonzero(np.abs(result.coulomb[:, i]) < (1.0 - 1e-3) * fc))
         else:
-            stick = float(np.mean(np.abs(qd) <= band)) if qd.size else math.nan
+            stick = int(np.count_nonzero(np.abs(qd) <= band))
+        v = np.asarray(qd, dtype=float)
         joints[j] = {
-            "reversal_rate": reversal_rate(qd, band),
-            "reference_reversal_rate": reversal_rate(result.qd_ref[:, i], band),
-            "sign_change_rate": sign_change_rate(qd),
-            "stick_fraction": stick,
+            "reversals": reversal_count(qd, band),
+            "sign_changes": int(np.count_nonzero(np.sign(v[1:]) * np.sign(v[:-1]) < 0)),
+            "sticks": stick,
         }
-    out["joints"] = joints
-    out["failed_targets"] = failed_targets(out, t, nominal=False)
-    return out
-
-
-def failed_targets(h: dict, t: HealthTargets, *, nominal: bool) -> list[str]:
-    """Names of the targets the health figures ``h`` miss (:class:`HealthTargets`)."""
-    bad = []
-    need = t.support_loaded_min_nominal if nominal else t.support_loaded_min
-    if h.get("support_loaded_fraction") is not None and h["support_loaded_fraction"] < need:
-        bad.append("support_loaded")
-    if (
-        h.get("clearance_fraction") is not None
-        and h["clearance_fraction"] < t.clearance_min_fraction
-    ):
-        bad.append("swing_clearance")
-    if h.get("servo_rms_max_rad") is not None and h["servo_rms_max_rad"] > t.servo_rms_max_rad:
-        bad.append("servo_tracking")
-    return bad
+    counts = HealthCounts(
+        n_ticks=int(sup.size),
+        n_single=int(np.count_nonzero(single)),
+        n_stance_loaded=int(np.count_nonzero(stance_loaded & single)),
+        n_double=int(np.count_nonzero(double)),
+        n_both_loaded=int(np.count_nonzero(both & double)),
+        n_swing_touch=int(np.count_nonzero(swing_touch & single)),
+        swing_peaks_m=swing_peaks(run_sole_heights(result, sole_heights), sup),
+        servo_rms_rad=rms,
+        joints=joints,
+    )
+    return health_figures(
+        counts, result, test_joints=test_joints, planned_heights_m=planned_heights_m,
+        targets=t, weight_n=w,
+    )  # fmt: skip
 
 
 def summarize_health(runs: Sequence[dict]) -> dict | None:

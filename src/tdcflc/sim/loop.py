@@ -28,7 +28,10 @@ or the fuzzy correction, PD, the servo). Any other controller (a correction regi
 outside, a :class:`~tdcflc.sim.hardware.HardwareInterface`, computed torque) runs on the general
 path, which calls each controller's ``torque()`` from Python and the per-joint work of stages 1
 and 3 in two compiled kernels (:mod:`tdcflc.sim.kernels`): a few microseconds more per tick.
-``ClosedLoop.compiled`` says which. Nothing is allocated per tick on either path. Contact forces
+``ClosedLoop.compiled`` says which. Nothing is allocated per tick on either path. With
+``SimOptions(log="summary")`` the compiled path keeps a window of rows instead of the whole
+logs and counts the metrics and the plant health as it goes (:mod:`tdcflc.sim.summary`,
+:mod:`tdcflc.sim.online`; :meth:`ClosedLoop.watch_health`). Contact forces
 and the centre of pressure are computed every ``contact_log_every`` ticks (NaN in between); the
 compiled tick also logs the sole heights and the CoP's support margin from MuJoCo's kinematics
 inside each step (the general path leaves them to :mod:`tdcflc.sim.health` and
@@ -62,10 +65,11 @@ from tdcflc.sim.disturbances import JointDisturbance
 from tdcflc.sim.kernels import MAX_SOLE_GEOMS, feet_into, friction_into, post_step, pre_step
 from tdcflc.sim.lookup import base_body
 from tdcflc.sim.loop_setup import draw_noise, initial_state, plant_copy, validate
+from tdcflc.sim.online import WINDOW_TICKS, HealthWatch, OnlineHealth
 from tdcflc.sim.options import ControlGroup, SimOptions
 from tdcflc.sim.reference import Reference
 from tdcflc.sim.result import SimResult
-from tdcflc.sim.summary import accumulate, new_sums, summary_metrics
+from tdcflc.sim.summary import accumulate, new_sums, servo_rms, summary_metrics
 from tdcflc.sim.tick import TickTables, compiled_plan
 from tdcflc.sim.tick_kernel import CODE_FIS, CODE_FRICTION_LAYOUT, CONTROL, SENSE, tick
 
@@ -150,6 +154,11 @@ class ClosedLoop:
         self._controllers(groups, plan.slices, ff)
         self._tables = self._compile(groups)
         """The compiled tick's tables (:mod:`tdcflc.sim.tick`), or None: the general path."""
+        if self._window and self._tables is None:  # the general path keeps the whole logs
+            self._logs(plan.n_steps, 0)
+            self._post(0)
+            self._controllers(groups, plan.slices, ff)
+        self._online: OnlineHealth | None = None
 
     def _buffers(self, model, data, options, plan, table) -> None:
         """The run's buffers and logs, allocated once (the ticks only index them)."""
@@ -172,18 +181,19 @@ class ClosedLoop:
         )
         self._noise = table.noise
         self._fault = np.zeros(1, dtype=np.int64)
-        self._L = np.zeros((6, n_steps, n))
-        self._log_s = np.zeros((n_steps, n))
-        self._log_corr = np.zeros((n_steps, n))
-        self._log_qpos = np.zeros((n_steps, model.nq))
-        self._C = np.full((n_steps, 5), np.nan)
-        self._C[:, 4] = 0.0
+        self._nq = model.nq
         self._crit = np.array(
             [min_z, crit.min_cos_tilt, crit.max_abs_error_rad, crit.max_abs_velocity_rad_s, base]
         )
         self._feet, self._feet_box = _feet(model, options, n_sub)
-        self._H = np.full((n_steps, 2), np.nan)  # sole heights, from the steps' kinematics
-        self._M = np.full(n_steps, np.nan)  # the CoP's margin in the loaded soles' polygon
+        # the summary log keeps a window of rows when the compiled tick runs and logs the feet
+        # (else the whole logs, from which the same sums and counts are taken)
+        window = 0
+        if options.log == "summary" and self._feet[0, 0] >= 0 and probe.sensor_adr is not None:
+            window = WINDOW_TICKS * int(options.contact_log_every)
+        if window >= n_steps:
+            window = 0
+        self._logs(n_steps, window)
         self._lay = np.zeros((0, 4), dtype=np.int64)
         if probe.enabled and probe.sensor_adr is not None:
             self._lay = np.array(probe.sensor_adr, dtype=np.int64)
@@ -196,6 +206,91 @@ class ClosedLoop:
         self._t_min_list = self._t_min.tolist()
         self._sums = new_sums(n) if options.log == "summary" else None
         self._n_summed = 0  # ticks added to the summary log's sums
+
+    def _logs(self, n_steps: int, window: int) -> None:
+        """The logs: every tick's (``window`` 0), or a window of ``window`` + 1 rows (the
+        summary log; row ``window`` takes the contacts sensed after the window's last tick)."""
+        rows = window + 1 if window else n_steps
+        n = self._st.shape[1]
+        self._window, self._base = window, 0
+        self._L = np.zeros((6, rows, n))
+        self._log_s = np.zeros((rows, n))
+        self._log_corr = np.zeros((rows, n))
+        self._log_qpos = np.zeros((rows, self._nq))
+        self._C = np.full((rows, 5), np.nan)
+        self._C[:, 4] = 0.0
+        self._H = np.full((rows, 2), np.nan)  # sole heights, from the steps' kinematics
+        self._M = np.full(rows, np.nan)  # the CoP's margin in the loaded soles' polygon
+
+    def watch_health(self, watch: HealthWatch) -> None:
+        """Count the plant health of ``watch`` as the run goes (the summary log,
+        :mod:`tdcflc.sim.online`; before the first tick): :meth:`health` and :meth:`cop` then
+        give the figures of :func:`tdcflc.sim.health.plant_health` and
+        :func:`tdcflc.sim.balance.cop_support_margin` without the logs."""
+        if self._sums is None:
+            raise ParameterError(
+                "watch_health needs the summary log: SimOptions(log='summary'), got "
+                f"log={self.options.log!r}"
+            )
+        if self.tick:
+            raise ParameterError(f"watch_health must come before the first tick (tick {self.tick})")
+        missing = [j for j in watch.test_joints if j not in self.joint_names]
+        if missing:
+            raise ParameterError(
+                f"watch_health: joints {missing} are not under control; valid: "
+                f"{', '.join(self.joint_names)}"
+            )
+        self._online = OnlineHealth(watch, self.joint_names, self._support)
+
+    def health(self, result: SimResult) -> dict:
+        """The plant-health figures counted so far (:meth:`watch_health`), for ``result``
+        (this loop's :meth:`result`)."""
+        if self._online is None:
+            raise ParameterError("health() needs watch_health(...) before the run")
+        w = self._online.watch
+        if result.logged:  # the whole logs were kept (general path, or a short run)
+            from tdcflc.sim.health import plant_health
+
+            return plant_health(result, test_joints=w.test_joints, sole_heights=w.sole_heights,
+                                planned_heights_m=w.planned_heights_m, friction_nm=w.friction_nm,
+                                targets=w.targets)  # fmt: skip
+        test = set(w.test_joints)
+        servo = [i for i, j in enumerate(self.joint_names) if j not in test]
+        return self._online.figures(result, servo_rms(self._sums, self._n_summed, servo))
+
+    def cop(self) -> dict | None:
+        """The CoP check counted so far (:meth:`watch_health`; the dict of
+        :func:`tdcflc.sim.balance.cop_support_margin`); None when the whole logs were kept
+        (the check then reads them)."""
+        if self._online is None:
+            raise ParameterError("cop() needs watch_health(...) before the run")
+        return None if not self._window else self._online.cop()
+
+    def _count(self, upto: int) -> None:
+        """Add the final rows up to tick ``upto`` (global) to the summary's sums and counts."""
+        if self._sums is None or upto <= self._n_summed:
+            return
+        b = self._base
+        r0, r1 = self._n_summed - b, upto - b
+        accumulate(r0, r1, self._n_summed, self._qr, self._L, self._sums)
+        if self._online is not None and self._window:
+            self._online.add(r0, r1, self._n_summed, self._L, self._C, self._H, self._M,
+                             self._log_qpos, self.options.foot_geoms)  # fmt: skip
+        self._n_summed = upto
+
+    def _next_window(self) -> None:
+        """The window is full (its last tick sensed): count it and start the next one, whose
+        first row takes the contacts sensed after the last tick."""
+        W = self._window
+        self._count(self._base + W)
+        self._base += W
+        C, H, M = self._C, self._H, self._M
+        C[0] = C[W]
+        C[1:] = np.nan
+        C[1:, 4] = 0.0
+        H[:] = np.nan
+        M[:] = np.nan
+        self._tables.shift(self._base)
 
     def _controllers(self, groups, slices, ff) -> None:
         """Each controller reset at the initial state, and each group's views for the ticks."""
@@ -266,9 +361,7 @@ class ClosedLoop:
     def advance(self, n_ticks: int | None) -> bool:
         """Run up to ``n_ticks`` ticks (None: all that are left); True while the run goes on."""
         going = self._advance(n_ticks)
-        if self._sums is not None and self.tick > self._n_summed:  # the rows now final
-            accumulate(self._n_summed, self.tick, self._qr, self._L, self._sums)
-            self._n_summed = self.tick
+        self._count(self.tick)  # the rows now final
         return going
 
     def _advance(self, n_ticks: int | None) -> bool:
@@ -343,11 +436,17 @@ class ClosedLoop:
         A, D, F = self._tables.A, self._tables.D, self._tables.F
         status, fault_joint, k_stop = Status.OK, 0, k_end
         both, mode = SENSE | CONTROL, CONTROL  # the first tick's state is sensed already
+        W, base = self._window, self._base  # the summary log's window (0: the whole logs)
         t_wall = time.perf_counter()
         for k in range(k0, k_end):
-            code = tick(k, mode, A, D, F)
+            kl = k - base  # the tick's row in the logs
+            if kl == W:  # the window is full: its last tick's state, then the next window
+                self._sense_slow(kl, tick(kl, SENSE, A, D, F))
+                self._next_window()
+                base, kl, mode = self._base, 0, CONTROL
+            code = tick(kl, mode, A, D, F)
             if code:
-                code = self._unusual(k, mode == both, code)
+                code = self._unusual(kl, mode == both, code)
                 if code:
                     status, fault_joint, k_stop = Status(code), int(self._fault[0]), k + 1
                     break
@@ -358,7 +457,7 @@ class ClosedLoop:
                 break
         else:
             if k_end > k0:  # the state after the last step, for the next call and the logs
-                self._sense_slow(k_end, tick(k_end, SENSE, A, D, F))
+                self._sense_slow(k_end - base, tick(k_end - base, SENSE, A, D, F))
         self.wall_time_s += time.perf_counter() - t_wall
         self.tick = k_stop
         if status != Status.OK:
@@ -392,13 +491,14 @@ class ClosedLoop:
             code = tick(k, CONTROL, self._tables.A, self._tables.D, self._tables.F)
         if code == CODE_FIS:
             raise ParameterError(
-                f"the fuzzy engine refused the inputs of tick {k} (status {int(self._fault[0])})"
+                f"the fuzzy engine refused the inputs of tick {k + self._base} (status {int(self._fault[0])})"
             )
         return code
 
     def _fail(self, status: Status, fault_joint: int) -> None:
         k_done = self.tick
-        self._L[3, k_done - 1] = self._st[3]  # the failing tick's command was never applied
+        # the failing tick's command was never applied
+        self._L[3, k_done - 1 - self._base] = self._st[3]
         if fault_joint >= 0:
             joint = self.joint_names[fault_joint]
         else:
@@ -416,30 +516,32 @@ class ClosedLoop:
         m = self.tick
         lq, lqd, ltau, ltapp, lcoul, lvisc = self._L
         C = self._C
+        r = 0 if self._window else m  # the summary log's window: no whole logs to give
         return SimResult(
             joint_names=self.joint_names,
             dt_s=self.dt_s,
             t_s=np.arange(m) * self.dt_s,
-            q=lq[:m],
-            qd=lqd[:m],
+            q=lq[:r],
+            qd=lqd[:r],
             q_ref=self._qr[:m],
             qd_ref=self._qdr[:m],
             qdd_ref=self._qddr[:m],
-            tau_cmd=ltau[:m],
-            tau_applied=ltapp[:m],
-            coulomb=lcoul[:m],
-            viscous=lvisc[:m],
+            tau_cmd=ltau[:r],
+            tau_applied=ltapp[:r],
+            coulomb=lcoul[:r],
+            viscous=lvisc[:r],
             noise=self._noise[:m],
-            s=self._log_s[:m],
-            correction=self._log_corr[:m],
-            qpos=self._log_qpos[:m],
-            cop_xy=C[:m, 0:2],
-            foot_force_n=C[:m, 2:4],
+            s=self._log_s[:r],
+            correction=self._log_corr[:r],
+            qpos=self._log_qpos[:r],
+            cop_xy=C[:r, 0:2],
+            foot_force_n=C[:r, 2:4],
             support_planned=self._support[:m],
-            support_measured=C[:m, 4].astype(np.int8),
-            sole_height_m=self._H[:m] if self._feet[0, 0] >= 0 else None,
-            cop_margin_m=self._M[:m] if self._feet[0, 0] >= 0 else None,
+            support_measured=C[:r, 4].astype(np.int8),
+            sole_height_m=self._H[:r] if self._feet[0, 0] >= 0 else None,
+            cop_margin_m=self._M[:r] if self._feet[0, 0] >= 0 else None,
             feet=self.options.foot_geoms,
+            logged=not self._window,
             summary=None
             if self._sums is None
             else summary_metrics(self._sums, self._n_summed, self.joint_names),

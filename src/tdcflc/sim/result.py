@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tdcflc.errors import LookupNameError
+from tdcflc.errors import LookupNameError, ParameterError
 from tdcflc.metrics import joint_metrics
 from tdcflc.sim.detect import Failure
 
@@ -60,6 +60,14 @@ class SimResult:
     feet: tuple[tuple[str, ...], tuple[str, ...]] | None = None
     """The run's (left, right) sole geoms, each foot's names (``SimOptions.foot_geoms``): those
     of ``sole_height_m``, ``cop_margin_m`` and the foot forces; None: feet off."""
+    logged: bool = True
+    """False when the run kept the summary log's window only (``SimOptions.log="summary"`` on
+    the compiled tick): the per-tick log arrays are then empty (0 rows; ``t_s`` and the
+    reference still have ``n_done``), and the metrics, the plant health and the CoP check come
+    from the running sums and counts (``summary``, ``health``, ``cop``)."""
+    cop: dict | None = None
+    """The CoP check (:func:`tdcflc.sim.balance.cop_support_margin`'s dict) counted as the run
+    went (the summary log with ``ClosedLoop.watch_health``); None: from the logs."""
     summary: dict | None = None
     """``{joint: {metric: value}}`` of every controlled joint from the summary log's running
     sums (``SimOptions.log="summary"``, :mod:`tdcflc.sim.summary`): :meth:`metrics` returns it;
@@ -72,6 +80,15 @@ class SimResult:
     @property
     def n_done(self) -> int:
         return int(self.t_s.size)
+
+    def require_logs(self, what: str) -> None:
+        """Raise a ParameterError naming ``what`` when this run kept no whole logs."""
+        if not self.logged:
+            raise ParameterError(
+                f"{what} needs the run's whole logs, but it kept the summary log only "
+                "(SimOptions(log='summary')); run it with log='full', or take the figures "
+                "counted as it ran (result.metrics(), result.health, result.cop)"
+            )
 
     @property
     def error(self) -> np.ndarray:

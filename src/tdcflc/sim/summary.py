@@ -1,6 +1,7 @@
 """The summary log of a run (``SimOptions.log="summary"``): the per-joint metrics as running sums.
 
-:func:`accumulate` adds the logged ticks ``k0 .. k1 - 1`` to per-joint compensated (Kahan)
+:func:`accumulate` adds logged ticks (of the whole run's logs or of the summary log's window)
+to per-joint compensated (Kahan)
 sums: the squared error ``e = q_ref - q``, the largest ``|e|``, the squared applied torque and
 ``|tau_k - tau_{k-1}|``; :func:`summary_metrics` turns them into the six metrics of
 :func:`tdcflc.metrics.joint_metrics` without a pass over the logs. The loop adds each call's
@@ -17,7 +18,7 @@ import math
 import numba
 import numpy as np
 
-SUM_ROWS = 7  # e^2 (sum, compensation), max |e|, tau^2 (sum, comp.), |d tau| (sum, comp.)
+SUM_ROWS = 8  # e^2 (sum, comp.), max |e|, tau^2 (sum, comp.), |d tau| (sum, comp.), last tau
 
 
 @numba.njit(cache=True)
@@ -29,21 +30,25 @@ def _kahan(S, row, i, v):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def accumulate(k0, k1, qr, L, S):  # pragma: no cover - compiled
-    """Add ticks k0 .. k1 - 1 of the logs (``qr`` (T, n) the reference, ``L`` the loop's
-    (6, T, n) logs: q row 0, applied torque row 3) to the sums ``S`` (SUM_ROWS, n)."""
+def accumulate(r0, r1, k0, qr, L, S):  # pragma: no cover - compiled
+    """Add the log rows r0 .. r1 - 1, global ticks k0 .. (``qr`` (T, n) the reference, ``L``
+    the loop's (6, rows, n) logs, the whole run's or a window of them: q row 0, applied torque
+    row 3) to the sums ``S`` (SUM_ROWS, n); the last torque added is kept in ``S[7]`` for the
+    next row's |tau_k - tau_{k-1}|."""
     n = S.shape[1]
-    for k in range(k0, k1):
+    for r in range(r0, r1):
+        k = k0 + (r - r0)
         for i in range(n):
-            e = qr[k, i] - L[0, k, i]
+            e = qr[k, i] - L[0, r, i]
             _kahan(S, 0, i, e * e)
             a = abs(e)
             if a > S[2, i] or a != a:  # a NaN error makes the maximum NaN, as np.max does
                 S[2, i] = a
-            t = L[3, k, i]
+            t = L[3, r, i]
             _kahan(S, 3, i, t * t)
             if k > 0:
-                _kahan(S, 5, i, abs(t - L[3, k - 1, i]))
+                _kahan(S, 5, i, abs(t - S[7, i]))
+            S[7, i] = t
 
 
 def new_sums(n: int) -> np.ndarray:
@@ -73,3 +78,12 @@ def summary_metrics(S: np.ndarray, n_ticks: int, names) -> dict[str, dict[str, f
             "torque_tv_nm": float(S[5, i]) if n_ticks > 1 else 0.0,
         }
     return out
+
+
+def servo_rms(S: np.ndarray, n_ticks: int, columns) -> np.ndarray | None:
+    """RMS errors [rad] of the joints ``columns`` from the sums of ``n_ticks`` ticks (the
+    servo-held joints' figure of the plant health); None without joints or ticks."""
+    cols = list(columns)
+    if not cols or not n_ticks:
+        return None
+    return np.sqrt(S[0, cols] / n_ticks)

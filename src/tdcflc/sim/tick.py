@@ -243,7 +243,9 @@ class TickTables:
             if not (arr.flags.c_contiguous and arr.flags.aligned):
                 raise AssertionError(f"tick table: a buffer is not C-contiguous: {arr.shape}")
             put(slot, arr)
-        D[TK.D_N], D[TK.D_T], D[TK.D_NQ], D[TK.D_NV] = n, T, model.nq, model.nv
+        # the logs' rows: the whole run's, or the summary log's window (then the inputs' rows
+        # are addressed from the window's first tick, :meth:`shift`)
+        D[TK.D_N], D[TK.D_T], D[TK.D_NQ], D[TK.D_NV] = n, loop._L.shape[1], model.nq, model.nv
         D[TK.D_NU], D[TK.D_NSD], D[TK.D_NBODY] = model.nu, data.sensordata.size, model.nbody
         D[TK.D_NLAY] = loop._lay.shape[0]
         D[TK.D_NGEOM] = model.ngeom
@@ -295,6 +297,19 @@ class TickTables:
             if isinstance(arr, np.ndarray) and not (arr.flags.c_contiguous and arr.flags.aligned):
                 raise AssertionError("tick table: a controller array is not C-contiguous")
         self.A, self.D, self.F, self._keep = A, D, F, keep
+        self._inputs = {
+            slot: (int(A[slot]), arr.strides[0])
+            for slot, arr in (
+                (TK.A_QR, loop._qr), (TK.A_QDR, loop._qdr), (TK.A_QDDR, loop._qddr),
+                (TK.A_NOISE, loop._noise), (TK.A_CHANGE, loop._change), (TK.A_FF, ff),
+            )
+        }  # fmt: skip
+
+    def shift(self, base: int) -> None:
+        """Address the inputs (reference, noise, contact changes, feed-forward) from tick
+        ``base`` on: the kernel's tick index is then the row in the summary log's window."""
+        for slot, (addr, stride) in self._inputs.items():
+            self.A[slot] = addr + base * stride
 
     @staticmethod
     def _tdc(ctl: TDC, A, D, F, ab, db, fb, put) -> None:

@@ -24,6 +24,7 @@ from tdcflc.sim.health import HealthTargets, SoleHeights, failed_targets, plant_
 from tdcflc.sim.lookup import actuator_of, joint_id
 from tdcflc.sim.loop import ClosedLoop, simulate
 from tdcflc.sim.mbar import MbarDerivation, derive_mbar_in_contact
+from tdcflc.sim.online import HealthWatch
 from tdcflc.sim.options import ControlGroup, SimOptions
 from tdcflc.sim.reference import Reference
 from tdcflc.sim.result import SimResult
@@ -306,23 +307,30 @@ def run_case(
     seed: int,
     *,
     factory: ControllerFactory | None = None,
+    log: str | None = None,
 ) -> SimResult:
-    """One run: ``controller`` on the preset's test joints under ``setting``, noise ``seed``."""
-    result = loop_case(prepared, setting, controller, seed, factory=factory).run()
+    """One run: ``controller`` on the preset's test joints under ``setting``, noise ``seed``.
+
+    ``log``: ``"summary"`` keeps no whole logs (``SimOptions.log``; the metrics, the plant
+    health and the CoP check counted as the run goes, :mod:`tdcflc.sim.online`), ``"full"``
+    every tick's (figures, ``--save``); None: the prepared options' (``"full"``)."""
+    loop = loop_case(prepared, setting, controller, seed, factory=factory, log=log)
     preset = prepared.preset
+    friction = {j: d.coulomb_nm for j, d in preset.disturbances_for(setting).items() if d.sticks}
+    health = {"test_joints": tuple(preset.test_joints), "sole_heights": prepared.sole_heights,
+              "planned_heights_m": prepared.planned_sole_heights, "friction_nm": friction,
+              "targets": prepared.health_targets}  # fmt: skip
+    counted = prepared.sole_heights is not None and loop.options.log == "summary"
+    if counted:
+        loop.watch_health(HealthWatch(**health))
+    result = loop.run()
     result.config.update(
         {"preset": preset.name, "setting": setting, "controller": controller, "seed": int(seed)}
     )
+    if counted:
+        result.cop = loop.cop()
     if prepared.sole_heights is not None and result.n_done > 1:
-        disturbances = preset.disturbances_for(setting)
-        result.health = plant_health(
-            result,
-            test_joints=preset.test_joints,
-            sole_heights=prepared.sole_heights,
-            planned_heights_m=prepared.planned_sole_heights,
-            friction_nm={j: d.coulomb_nm for j, d in disturbances.items() if d.sticks},
-            targets=prepared.health_targets,
-        )
+        result.health = loop.health(result) if counted else plant_health(result, **health)
     return result
 
 
@@ -334,10 +342,13 @@ def loop_case(
     *,
     factory: ControllerFactory | None = None,
     data: mujoco.MjData | None = None,
+    log: str | None = None,
 ) -> ClosedLoop:
     """The :class:`ClosedLoop` of :func:`run_case`, built and not yet run (``tdcflc view`` steps
-    it live); ``data``: the ``MjData`` to run in (a viewer's), see :class:`ClosedLoop`."""
+    it live); ``data``: the ``MjData`` to run in (a viewer's), see :class:`ClosedLoop`;
+    ``log``: the run's ``SimOptions.log`` (None: the prepared options')."""
     check_choice("controller", controller, controller_names(benchmark=True))
+    options = prepared.options if log is None else dataclasses.replace(prepared.options, log=log)
     preset = prepared.preset
     st = preset.setting(setting)
     if int(seed) < 0:
@@ -381,7 +392,7 @@ def loop_case(
         groups,
         rng=np.random.default_rng(int(seed)),
         disturbances=preset.disturbances_for(setting),
-        options=prepared.options,
+        options=options,
         initial_qpos=prepared.initial_qpos,
         initial_qvel=prepared.initial_qvel,
         data=data,

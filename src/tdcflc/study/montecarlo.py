@@ -39,7 +39,7 @@ def run_task(task: Task) -> dict:
     """Run one task (the preset's shipped set-up, its default designs) and return its summary
     (JSON-able)."""
     prep = ex.prepare(task.preset, task.quick, task.robot)
-    r = ex.run_case(prep, task.setting, task.controller, task.seed)
+    r = ex.run_case(prep, task.setting, task.controller, task.seed, log="summary")
     out = {
         "preset": task.preset,
         "setting": task.setting,

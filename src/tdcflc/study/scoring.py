@@ -59,7 +59,7 @@ def run_job(job: RunJob) -> RunScore:
     prep = ex.prepare(job.preset, job.quick, job.robot)
     design = None if job.design_json is None else json.loads(job.design_json)
     factory = design_factory(job.controller, design)
-    r = ex.run_case(prep, job.setting, job.controller, job.seed, factory=factory)
+    r = ex.run_case(prep, job.setting, job.controller, job.seed, factory=factory, log="summary")
     if not r.complete:
         return RunScore(r.status, math.nan, math.nan)
     j = prep.preset.test_joints[0]

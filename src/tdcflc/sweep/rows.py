@@ -50,8 +50,10 @@ def _scaled_factory(base: Callable[..., object], scale: float) -> Callable[..., 
     return factory
 
 
-def simulate_run(run: RunSpec):
-    """Build and simulate ``run``; returns (SimResult, Prepared of the run)."""
+def simulate_run(run: RunSpec, *, log: str = "full"):
+    """Build and simulate ``run``; returns (SimResult, Prepared of the run). ``log``: the
+    run's ``SimOptions.log`` (``"summary"``: no whole logs, the row's figures counted as it
+    ran; ``"full"``: every tick's, for figures)."""
     ov = dict(run.overrides)
     prep_ov = tuple((k, v) for k, v in run.overrides if PARAMETERS[k].prepare)
     prep = _prepared(run.preset, run.quick, prep_ov, run.robot)
@@ -71,7 +73,7 @@ def simulate_run(run: RunSpec):
         factory = _scaled_factory(base, r.mbar_scale)
     else:  # run_case's default (the preset's factory) when it is the run's
         factory = None if own else base
-    return ex.run_case(prep, run.setting, run.controller, run.seed, factory=factory), prep
+    return ex.run_case(prep, run.setting, run.controller, run.seed, factory=factory, log=log), prep
 
 
 @functools.lru_cache(maxsize=1)
@@ -201,11 +203,12 @@ def execute(run: RunSpec, expected: Mapping[str, str] | None = None) -> dict:
     """Run ``run`` and return its row; runs on a worker. Never raises for the run's own faults:
     an exception becomes a row with status ``"error"`` and a traceback summary. A worker whose
     package differs from ``expected`` (the client's :func:`identity`) returns a row with status
-    ``"refused"``, which stops the sweep."""
-    return execute_keeping(run, expected)[0]
+    ``"refused"``, which stops the sweep. The run keeps the summary log only (its row's
+    figures counted as it ran; the same numbers, docs/sim.md "The summary log")."""
+    return execute_keeping(run, expected, log="summary")[0]
 
 
-def execute_keeping(run: RunSpec, expected: Mapping[str, str] | None = None):
+def execute_keeping(run: RunSpec, expected: Mapping[str, str] | None = None, *, log: str = "full"):
     """:func:`execute`, and the run's whole :class:`~tdcflc.sim.result.SimResult` (its logs;
     None when it raised or was refused): ``(row, result)``. For a caller that needs a run's
     logs and its row (``tdcflc reproduce``'s figures), without simulating it twice."""
@@ -220,7 +223,7 @@ def execute_keeping(run: RunSpec, expected: Mapping[str, str] | None = None):
     t0 = time.perf_counter()
     result = None
     try:
-        result, prep = simulate_run(run)
+        result, prep = simulate_run(run, log=log)
         row.update(flatten(result, prep))
         row["simulated_s"] = float(result.n_done * result.dt_s)
     except Exception as exc:  # the run's own fault: a row, and the sweep goes on
