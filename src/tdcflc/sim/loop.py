@@ -23,9 +23,10 @@ Two paths run these stages, with the same arithmetic and the same results to the
 compiled tick (:mod:`tdcflc.sim.tick`, :func:`tdcflc.sim.tick_kernel.tick`) does stages 1-3 of
 every group in one compiled call per tick, on zero-copy views of ``mjData``'s arrays and of the
 controllers' own state; Python then only calls ``mj_step`` and checks the time. It runs when
-every group's controller is one the kernel knows (TDC with no, the linear, the terminal-sliding
-or the fuzzy correction, PD, the servo). Any other controller (a correction registered from
-outside, a :class:`~tdcflc.sim.hardware.HardwareInterface`, computed torque) runs on the general
+every group's controller is one the kernel knows (TDC with no, the linear, the terminal-sliding,
+the fuzzy or the piecewise-linear correction, the benchmark's TDC variants, PD, the servo).
+Any other controller (a correction registered from outside, a
+:class:`~tdcflc.sim.hardware.HardwareInterface`, computed torque) runs on the general
 path, which calls each controller's ``torque()`` from Python and the per-joint work of stages 1
 and 3 in two compiled kernels (:mod:`tdcflc.sim.kernels`): a few microseconds more per tick.
 ``ClosedLoop.compiled`` says which. Nothing is allocated per tick on either path. With
@@ -491,7 +492,8 @@ class ClosedLoop:
             code = tick(k, CONTROL, self._tables.A, self._tables.D, self._tables.F)
         if code == CODE_FIS:
             raise ParameterError(
-                f"the fuzzy engine refused the inputs of tick {k + self._base} (status {int(self._fault[0])})"
+                f"the fuzzy engine refused the inputs of tick {k + self._base} "
+                f"(status {int(self._fault[0])})"
             )
         return code
 

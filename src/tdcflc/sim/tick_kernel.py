@@ -3,9 +3,11 @@
 :func:`tick` does everything of a tick except ``mj_step``: it reads the state after the last
 step (the sticking friction's constraint torque, q, qd and the applied torque, the contacts),
 restarts s at a contact change, runs every group's controller (TDC with no, the linear, the
-terminal-sliding or the fuzzy correction, PD, the servo), adds the feed-forward torque, logs s
-and the correction, and then does what :func:`tdcflc.sim.kernels.pre_step` does (logs, checks,
-disturbances, ``ctrl`` and ``qfrc_applied``). It calls the same compiled functions as the
+terminal-sliding, the fuzzy or the piecewise-linear correction; the benchmark's VariantTDC with
+one of these, the adaptive sliding-mode or the PNTSM correction; PD; the servo), adds the
+feed-forward torque, logs s and the correction, and then does what
+:func:`tdcflc.sim.kernels.pre_step` does (logs, checks, disturbances, ``ctrl`` and
+``qfrc_applied``). It calls the same compiled functions as the
 Python path (``tdcflc.control._kernels.tdc_pre``, ``tdc_post``, ``pd_step``, the fuzzy
 engine's kernel, :func:`tdcflc.sim.kernels.post_step`, ``pre_step``), so a run is the same to
 the bit.
