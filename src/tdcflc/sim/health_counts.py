@@ -66,8 +66,8 @@ def load_thresholds(t, weight_n: float) -> tuple[float, float]:
 @dataclass(frozen=True, kw_only=True)
 class HealthCounts:
     """What the health figures of a run are made of: tick counts, the swing peaks and the servo
-    joints' RMS errors, from the logs (:func:`plant_health`) or counted as the run goes (the
-    summary log, :mod:`tdcflc.sim.online`). ``joints``: per joint under test its
+    joints' RMS errors, from the logs (:func:`~tdcflc.sim.health.plant_health`) or counted as
+    the run goes (the summary log, :mod:`tdcflc.sim.online`). ``joints``: per joint under test its
     ``reversals``, ``sign_changes`` and ``sticks`` (tick counts)."""
 
     n_ticks: int
@@ -90,8 +90,9 @@ def health_figures(
     targets,
     weight_n: float,
 ) -> dict:
-    """The dict of :func:`plant_health` from the counts ``c`` of ``result``'s run (its joint
-    names, its planned support phases and its reference velocities, which are not logs)."""
+    """The dict of :func:`~tdcflc.sim.health.plant_health` from the counts ``c`` of
+    ``result``'s run (its joint names, its planned support phases and its reference
+    velocities, which are not logs)."""
     t = targets
     loaded_n, touch_n = load_thresholds(t, weight_n)
     ns = c.n_single
@@ -144,7 +145,8 @@ def health_figures(
 
 
 def failed_targets(h: dict, t, *, nominal: bool) -> list[str]:
-    """Names of the targets the health figures ``h`` miss (:class:`HealthTargets`)."""
+    """Names of the targets the health figures ``h`` miss
+    (:class:`~tdcflc.sim.health.HealthTargets`)."""
     bad = []
     need = t.support_loaded_min_nominal if nominal else t.support_loaded_min
     if h.get("support_loaded_fraction") is not None and h["support_loaded_fraction"] < need:
