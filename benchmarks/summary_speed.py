@@ -90,7 +90,10 @@ def summary_vs_full(repeats: int) -> dict:
 def measure(repeats: int, what: str) -> dict:
     from tick_speed import mc_ratios
 
-    res = {"cpu": run_cpu(repeats), "mc": mc_ratios(max(3, repeats // 2))}
+    res = {"cpu": run_cpu(repeats)}
+    if what == "cpu-only":
+        return res
+    res["mc"] = mc_ratios(max(3, repeats // 2))
     if what == "all":
         res["log"] = summary_vs_full(repeats)
     return res
@@ -105,6 +108,8 @@ def text_of(this: dict, base: dict | None, args) -> str:
         b = base["cpu"][c] if base else float("nan")
         t = this["cpu"][c]
         lines.append(f"| {c} | {b:.3f} | {t:.3f} | {t / b:.2f} |")
+    if "mc" not in this:
+        return _head(args) + "\n\n" + "\n".join(lines)
     lines += ["", "| Monte Carlo runs/s per core / bare loops | parent | this tree | target |",
               "|---|---|---|---|"]  # fmt: skip
     for p in ("paper-ankle", "whole-body"):
@@ -115,8 +120,12 @@ def text_of(this: dict, base: dict | None, args) -> str:
                   "|---|---|---|---|"]  # fmt: skip
         for p, m in this["log"].items():
             lines.append(f"| {p} | {m['full_s']:.3f} | {m['summary_s']:.3f} | {m['ratio']:.3f} |")
+    return _head(args) + "\n\n" + "\n".join(lines)
+
+
+def _head(args) -> str:
     load = os.getloadavg()[0]
-    head = (
+    return (
         f"`python benchmarks/summary_speed.py {' '.join(sys.argv[1:])}` on {os.uname().nodename} "
         f"({os.cpu_count()} cores, load average {load:.1f} at the end, shared with other "
         f"engineers' jobs), {time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC. CPU rows: "
@@ -125,7 +134,6 @@ def text_of(this: dict, base: dict | None, args) -> str:
         f"medians; the parent and this tree in {args.rounds} round(s) of alternating child "
         "processes."
     )
-    return head + "\n\n" + "\n".join(lines)
 
 
 def main(argv=None) -> int:
@@ -134,14 +142,18 @@ def main(argv=None) -> int:
     ap.add_argument("--baseline", metavar="SRC", help="also measure this source tree (children)")
     ap.add_argument("--rounds", type=int, default=1)
     ap.add_argument("--no-write", action="store_true")
-    ap.add_argument("--child", choices=("all", "cpu"), help=argparse.SUPPRESS)
+    ap.add_argument("--cpu-only", action="store_true", help="only the per-run CPU rows")
+    ap.add_argument("--child", choices=("all", "cpu", "cpu-only"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     np.seterr(all="ignore")
     if args.child:
         print(json.dumps(measure(args.repeats, args.child)))
         return 0
     here = str(Path(__file__).resolve().parent.parent / "src")
-    trees = [("this", here, "all")] + ([("parent", args.baseline, "cpu")] if args.baseline else [])
+    what = "cpu-only" if args.cpu_only else "all"
+    trees = [("this", here, what)]
+    if args.baseline:
+        trees.append(("parent", args.baseline, "cpu-only" if args.cpu_only else "cpu"))
     runs: dict[str, list[dict]] = {label: [] for label, _, _ in trees}
     for _ in range(args.rounds):
         for label, src, what in trees:
