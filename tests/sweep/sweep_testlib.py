@@ -12,7 +12,8 @@ from tdcflc.sweep.store import VOLATILE_COLUMNS
 
 def direct_run(setting, controller, seed, *, kp=None, duration_s=None, mbar_scale=1.0):
     """``run_case`` on paper-ankle with the configuration changed by hand (dataclasses.replace),
-    the reference the store is checked against."""
+    the reference the store is checked against; with the summary log, as the rows' runs
+    (``rows.execute``), so that the same arithmetic gives the same bits."""
     prep = ex.prepare("paper-ankle", False)
     preset = prep.preset if kp is None else dataclasses.replace(prep.preset, kp=kp)
     options = (
@@ -26,7 +27,7 @@ def direct_run(setting, controller, seed, *, kp=None, duration_s=None, mbar_scal
     def factory(name, n, *, mbar, **kw):
         return base(name, n, mbar=mbar * mbar_scale, **kw)
 
-    return ex.run_case(prep, setting, controller, seed, factory=factory)
+    return ex.run_case(prep, setting, controller, seed, factory=factory, log="summary")
 
 
 def stable_rows(table) -> list[dict]:
