@@ -4,8 +4,12 @@
 :func:`tdcflc.sim.tick_kernel.tick` (the fast path of :class:`~tdcflc.sim.loop.ClosedLoop`):
 the controllers it knows are :class:`~tdcflc.control.TDC` with no correction or one of
 :class:`~tdcflc.control.LinearCorrection`, :class:`~tdcflc.control.TerminalSlidingCorrection`,
-:class:`~tdcflc.control.FuzzyCorrection` (with a FIS of :mod:`tdcflc.fuzzy`), the
-:class:`~tdcflc.control.PD` and the :class:`~tdcflc.sim.servo.PDServo` (exactly these classes: a
+:class:`~tdcflc.control.FuzzyCorrection` (with a FIS of :mod:`tdcflc.fuzzy`) or
+:class:`~tdcflc.control.pwl.PwlCorrection`; the benchmark's
+:class:`~tdcflc.control.variants.VariantTDC` with one of these, an
+:class:`~tdcflc.control.variants.AsmcCorrection` or a
+:class:`~tdcflc.control.variants.PntsmCorrection`; the :class:`~tdcflc.control.PD` and the
+:class:`~tdcflc.sim.servo.PDServo` (exactly these classes: a
 subclass may change ``torque``). Any other controller or correction (one registered from
 outside, a :class:`~tdcflc.sim.hardware.HardwareInterface`, computed torque) runs the whole run
 through the general path, which calls each controller's ``torque()`` from Python every tick (a
@@ -31,7 +35,9 @@ from tdcflc.control.corrections import (
     TerminalSlidingCorrection,
 )
 from tdcflc.control.pd import PD
+from tdcflc.control.pwl import PwlCorrection
 from tdcflc.control.tdc import TDC
+from tdcflc.control.variants import AsmcCorrection, PntsmCorrection, VariantTDC
 from tdcflc.fuzzy.packing import with_scratch
 from tdcflc.sim import tick_kernel as TK
 from tdcflc.sim.kernels import FRICTION_DOF
@@ -43,14 +49,23 @@ _efc_words_cache: list[tuple[int, int, int]] = []
 _warned: set[str] = set()
 
 
-def _correction_kind(corr) -> int | None:
+_STATELESS = {
+    LinearCorrection: TK.CORR_LINEAR,
+    TerminalSlidingCorrection: TK.CORR_TSM,
+    FuzzyCorrection: TK.CORR_FUZZY,
+    PwlCorrection: TK.CORR_PWL,
+}
+# the corrections with state or that read the joint errors: only under VariantTDC, which
+# commits their state and hands them e (under a plain TDC they behave otherwise: the general path)
+_VARIANT = {AsmcCorrection: TK.CORR_ASMC, PntsmCorrection: TK.CORR_PNTSM}
+
+
+def _correction_kind(corr, variant: bool = False) -> int | None:
     if corr is None:
         return TK.CORR_NONE
-    kind = {
-        LinearCorrection: TK.CORR_LINEAR,
-        TerminalSlidingCorrection: TK.CORR_TSM,
-        FuzzyCorrection: TK.CORR_FUZZY,
-    }.get(type(corr))
+    kind = _STATELESS.get(type(corr))
+    if kind is None and variant:
+        kind = _VARIANT.get(type(corr))
     if kind == TK.CORR_FUZZY and not hasattr(corr.fis, "_packed"):
         return None  # a FIS from elsewhere: its own evaluator, from Python
     return kind
@@ -58,8 +73,9 @@ def _correction_kind(corr) -> int | None:
 
 def controller_kind(ctl) -> int | None:
     """The kernel's code of ``ctl`` (``KIND_*``), or None when only the general path runs it."""
-    if type(ctl) is TDC:
-        return TK.KIND_TDC if _correction_kind(ctl.correction) is not None else None
+    if type(ctl) is TDC or type(ctl) is VariantTDC:
+        variant = type(ctl) is VariantTDC
+        return TK.KIND_TDC if _correction_kind(ctl.correction, variant) is not None else None
     if type(ctl) is PD:
         return TK.KIND_PD
     if type(ctl) is PDServo:
@@ -227,7 +243,9 @@ class TickTables:
             if not (arr.flags.c_contiguous and arr.flags.aligned):
                 raise AssertionError(f"tick table: a buffer is not C-contiguous: {arr.shape}")
             put(slot, arr)
-        D[TK.D_N], D[TK.D_T], D[TK.D_NQ], D[TK.D_NV] = n, T, model.nq, model.nv
+        # the logs' rows: the whole run's, or the summary log's window (then the inputs' rows
+        # are addressed from the window's first tick, :meth:`shift`)
+        D[TK.D_N], D[TK.D_T], D[TK.D_NQ], D[TK.D_NV] = n, loop._L.shape[1], model.nq, model.nv
         D[TK.D_NU], D[TK.D_NSD], D[TK.D_NBODY] = model.nu, data.sensordata.size, model.nbody
         D[TK.D_NLAY] = loop._lay.shape[0]
         D[TK.D_NGEOM] = model.ngeom
@@ -279,6 +297,19 @@ class TickTables:
             if isinstance(arr, np.ndarray) and not (arr.flags.c_contiguous and arr.flags.aligned):
                 raise AssertionError("tick table: a controller array is not C-contiguous")
         self.A, self.D, self.F, self._keep = A, D, F, keep
+        self._inputs = {
+            slot: (int(A[slot]), arr.strides[0])
+            for slot, arr in (
+                (TK.A_QR, loop._qr), (TK.A_QDR, loop._qdr), (TK.A_QDDR, loop._qddr),
+                (TK.A_NOISE, loop._noise), (TK.A_CHANGE, loop._change), (TK.A_FF, ff),
+            )
+        }  # fmt: skip
+
+    def shift(self, base: int) -> None:
+        """Address the inputs (reference, noise, contact changes, feed-forward) from tick
+        ``base`` on: the kernel's tick index is then the row in the summary log's window."""
+        for slot, (addr, stride) in self._inputs.items():
+            self.A[slot] = addr + base * stride
 
     @staticmethod
     def _tdc(ctl: TDC, A, D, F, ab, db, fb, put) -> None:
@@ -287,7 +318,7 @@ class TickTables:
         put(ab + TK.GA_S, ctl._S)
         put(ab + TK.GA_OUT, ctl._out)
         corr = ctl.correction
-        kind = _correction_kind(corr)
+        kind = _correction_kind(corr, type(ctl) is VariantTDC)
         D[db + TK.GD_CORR] = kind
         if kind == TK.CORR_LINEAR:
             put(ab + TK.GA_C1, np.ascontiguousarray(corr.gain, dtype=np.float64))
@@ -307,3 +338,23 @@ class TickTables:
             put(ab + TK.GA_IA, ia)
             D[db + TK.GD_NFD], D[db + TK.GD_NIA] = buf.size, ia.size
             F[fb + TK.GF_Y0] = corr.y0
+        elif kind == TK.CORR_PWL:
+            put(ab + TK.GA_C1, np.ascontiguousarray(corr._inv_se, dtype=np.float64))
+            put(ab + TK.GA_C2, np.ascontiguousarray(corr._inv_sde, dtype=np.float64))
+            put(ab + TK.GA_C3, np.ascontiguousarray(corr._k_over_w, dtype=np.float64))
+            put(ab + TK.GA_X, np.ascontiguousarray(corr.knots, dtype=np.float64))
+            put(ab + TK.GA_Y, np.ascontiguousarray(corr.V, dtype=np.float64))
+            F[fb + TK.GF_P1] = float(corr.shape.w_derr)
+        elif kind == TK.CORR_ASMC:  # the correction's own state arrays (K_k, K_{k+1})
+            put(ab + TK.GA_C1, corr.gain)
+            put(ab + TK.GA_C2, np.ascontiguousarray(corr.kmin, dtype=np.float64))
+            put(ab + TK.GA_C3, np.ascontiguousarray(corr.eps, dtype=np.float64))
+            put(ab + TK.GA_X, np.ascontiguousarray(corr.alpha, dtype=np.float64))
+            put(ab + TK.GA_FD, corr._next)
+            F[fb + TK.GF_P1] = float(corr.dt)
+        elif kind == TK.CORR_PNTSM:  # e is written into the correction's own buffer
+            put(ab + TK.GA_C1, corr.errors)
+            put(ab + TK.GA_C2, np.ascontiguousarray(corr.gamma, dtype=np.float64))
+            put(ab + TK.GA_C3, np.ascontiguousarray(corr.k1, dtype=np.float64))
+            put(ab + TK.GA_X, np.ascontiguousarray(corr.k2, dtype=np.float64))
+            F[fb + TK.GF_P1], F[fb + TK.GF_P2] = float(corr.power), float(corr.rho)
