@@ -2,7 +2,7 @@
 (:class:`tdcflc.study.preset_types.LedScenario`, ``partner-tango``), run through
 :mod:`tdcflc.tango` (the study does not import it; the app imports both).
 
-Each (controller, leader seed) is one :func:`tdcflc.tango.run_tango` of the scenario's
+Each (controller, leader seed) is one :func:`tdcflc.tango.scenario.run_tango` of the scenario's
 duration; the runs go to ``jobs`` worker processes, the figure run (the figure controller's
 first seed) stays in this process, since its logs draw the figure. The experiment's JSON has
 the shape of the Monte Carlo's (``config``, ``seeds``, one setting ``led`` whose controllers
