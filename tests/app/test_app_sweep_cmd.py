@@ -56,7 +56,13 @@ def test_run_status_report_and_params(tmp_path, capsys):
     captured = capsys.readouterr()
     assert rc == 0 and "6 runs in the spec, 0 were stored, 6 ran (6 complete)" in captured.out
     assert "sweep: 6/6 run (100 %)" in captured.err and "failed=0" in captured.err
-    assert len(ResultStore(out).files()) == 3  # batches of 2 rows
+    # batches of at most 2 rows (a batch is also written when 10 s pass, so a slow first run,
+    # a cold numba cache, makes a batch of one: the count of files is not fixed)
+    import pyarrow.parquet as pq
+
+    files = ResultStore(out).files()
+    assert len(files) >= 3 and sum(pq.read_metadata(f).num_rows for f in files) == 6
+    assert all(pq.read_metadata(f).num_rows <= 2 for f in files)
     assert main(["sweep", "status", str(out), "--spec", str(spec)]) == 0
     status = capsys.readouterr().out
     assert (

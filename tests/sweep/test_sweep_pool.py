@@ -176,9 +176,12 @@ def test_a_store_of_designs_reports_each_design_by_its_digest(tmp_path):
 
 def test_a_run_of_an_earlier_spec_of_the_session_is_not_run_again_before_it_is_written(tmp_path):
     """tune's quick section scores plain TDC on seed 1000, its full section again within the
-    same 10 s batch: one run, one row."""
+    same batch: one run, one row."""
     ran = []
     with EnginePool(tmp_path / "s", executor="serial") as pool:
+        # no batch is written by time (a cold numba cache makes the first run slower than
+        # the 10 s of the default), so both runs wait for the session's end
+        pool.session.batch_seconds = 1e9
         session_run = pool.session.run
 
         def counting(spec, **kw):
