@@ -131,3 +131,18 @@ def test_the_limit_setting_is_declared_for_the_benchmark_and_not_run_by_reproduc
     assert st.torque_limit_nm == 6.0 and st.mbar == "model" and not st.reproduce
     assert BENCHMARK_LIMIT_SETTING in setting_names("paper-ankle")
     assert BENCHMARK_LIMIT_SETTING not in setting_names("paper-ankle", reproduce=True)
+
+
+def test_a_carry_over_runs_on_its_sources_robot_only(tmp_path, capsys):
+    import json
+
+    from tdcflc.app.main import main
+
+    src = tmp_path / "src.json"
+    darwin = {"robot": "darwin", "disturbance_scaling": "absolute"}
+    src.write_text(json.dumps({"schema": "tdcflc.benchmark", "preset": "paper-ankle",
+                               "robot": darwin}))  # fmt: skip
+    out = tmp_path / "out.json"
+    argv = ["benchmark", "--carry-over", str(src), "--robot", "op3", "--out", str(out)]
+    assert main([*argv, "--no-progress"]) != 0
+    assert "valid: the source's robot" in capsys.readouterr().err and not out.exists()

@@ -12,7 +12,7 @@ FIRST_SEED = 2000
 
 
 def register(subparsers) -> None:
-    from tdcflc.app.options import add_overwrite_option
+    from tdcflc.app.options import add_overwrite_option, add_robot_options
 
     b = subparsers.add_parser(
         "benchmark",
@@ -46,6 +46,7 @@ def register(subparsers) -> None:
                    "on --seeds held-out seeds; preset and tuning options: the file's")  # fmt: skip
     b.add_argument("--out", metavar="FILE", default="benchmark.json")
     add_overwrite_option(b, "replace an existing --out file")
+    add_robot_options(b)
     b.add_argument("--store", metavar="DIR", help="the sweep store (default: --out's .store)")
     b.add_argument("--jobs", type=int, default=2, help="worker processes (2)")
     b.add_argument("--scheduler", metavar="ADDRESS",
@@ -91,6 +92,7 @@ def _benchmark(args) -> int:
     import sys
     from pathlib import Path
 
+    from tdcflc.app.options import robot_ref
     from tdcflc.errors import ParameterError
     from tdcflc.files import check_output_path
     from tdcflc.files.atomic import atomic_write_text
@@ -115,7 +117,18 @@ def _benchmark(args) -> int:
         args.preset = source["preset"]
         args.setting = args.setting or BENCHMARK_LIMIT_SETTING
     args.setting = args.setting or "mbar-model"
-    ex.get_preset(args.preset).setting(args.setting)
+    if source is not None and "robot" in source and args.robot == "darwin":
+        # a carry-over runs on its source's robot unless --robot names another
+        args.robot = source["robot"]["robot"]
+        args.scale_disturbance = source["robot"]["disturbance_scaling"] == "weight-leg"
+    robot = robot_ref(args)
+    given = {"robot": str(robot.robot), "disturbance_scaling": robot.disturbance_scaling}
+    if source is not None and source.get("robot", given) != given:
+        raise ParameterError(
+            f"--carry-over {args.carry_over}: its designs were run on {source['robot']}, "
+            f"--robot gives {given}; valid: the source's robot"
+        )
+    ex.get_preset(args.preset, robot).setting(args.setting)
     out = Path(args.out)
     check_output_path(out, overwrite=args.overwrite, suffixes=(".json",), what="--out")
     if note:
@@ -130,6 +143,7 @@ def _benchmark(args) -> int:
             executor=executor,
             workers=jobs,
             scheduler=args.scheduler,
+            robot=robot,
             announce=not args.no_progress,
         ) as pool,  # fmt: skip
     ):
@@ -149,6 +163,7 @@ def _benchmark(args) -> int:
         workers = int(pool.jobs)
     res["command"] = "tdcflc benchmark " + " ".join(sys.argv[2:])
     res["workers"] = workers
+    res["robot"] = given
     res["per_run_s_x_workers"] = per_run_s(res, workers)
     atomic_write_text(out, json.dumps(res, indent=1, allow_nan=False, default=_nan_none))
     print(summary_table(res))

@@ -183,6 +183,14 @@ class PresetFeatures:
         }
 
 
+def setting_named(preset, name: str) -> Setting:
+    """The setting ``name`` of ``preset`` (anything with ``name`` and ``settings``), or a clear
+    error naming the valid ones."""
+    names = tuple(s.name for s in preset.settings)
+    check_choice(f"setting of preset {preset.name!r}", name, names)
+    return preset.settings[names.index(name)]
+
+
 @dataclass(frozen=True, kw_only=True)
 class ExperimentPreset:
     """Everything that defines an experiment (JSON-able through :meth:`to_json`)."""
@@ -242,9 +250,7 @@ class ExperimentPreset:
     results.json's ``robot`` records it)."""
 
     def setting(self, name: str) -> Setting:
-        names = tuple(s.name for s in self.settings)
-        check_choice(f"setting of preset {self.name!r}", name, names)
-        return self.settings[names.index(name)]
+        return setting_named(self, name)
 
     def to_json(self) -> dict:
         return {
@@ -301,9 +307,7 @@ class LedPreset:
             raise ParameterError(f"led preset {self.name!r} needs features.led (a LedScenario)")
 
     def setting(self, name: str) -> Setting:
-        names = tuple(s.name for s in self.settings)
-        check_choice(f"setting of preset {self.name!r}", name, names)
-        return self.settings[names.index(name)]
+        return setting_named(self, name)
 
     def to_json(self) -> dict:
         return {
