@@ -66,7 +66,7 @@ def test_run_status_report_and_params(tmp_path, capsys):
     assert main(["sweep", "status", str(out), "--spec", str(spec)]) == 0
     status = capsys.readouterr().out
     assert (
-        "6 rows in 3 batches" in status
+        f"6 rows in {len(files)} batches" in status
         and "paper-ankle / mbar-model / tdc-ivf: 4 complete" in status
     )
     assert "6 runs, 6 stored, 0 missing" in status
